@@ -1,0 +1,1 @@
+"""pointing.runtime.models"""
