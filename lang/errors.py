@@ -1,0 +1,121 @@
+"""Source positions and the one error family that every stage raises.
+
+Every user-facing error is a :class:`PtrError`.  It carries a :class:`Pos`
+(file, line, column), renders as ``file:line:col: error: message``, then the
+source line and a caret, then (for errors inside macros) the chain of call
+sites.  No stage lets a Lark exception or a Python traceback reach a user for
+bad input.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+class Source:
+    """A named text whose lines error messages can quote."""
+
+    __slots__ = ("name", "text", "_lines")
+
+    def __init__(self, name: str, text: str):
+        self.name = name
+        self.text = text
+        self._lines: list[str] | None = None
+
+    def line(self, n: int) -> str:
+        if self._lines is None:
+            self._lines = self.text.splitlines()
+        if 1 <= n <= len(self._lines):
+            return self._lines[n - 1]
+        return ""
+
+    def __repr__(self) -> str:
+        return f"Source({self.name!r})"
+
+
+@dataclass(frozen=True, slots=True)
+class Pos:
+    """A place in a source text: 1-based line and column."""
+
+    source: Source | None
+    line: int
+    col: int
+
+    @property
+    def file(self) -> str:
+        return self.source.name if self.source is not None else "<input>"
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+    def excerpt(self) -> str:
+        """The source line and a caret under the column, or '' if unknown."""
+        if self.source is None:
+            return ""
+        text = self.source.line(self.line).expandtabs(1)
+        if not text and self.line > 0:
+            return ""
+        return f"    {text}\n    {' ' * max(self.col - 1, 0)}^"
+
+
+NOWHERE = Pos(None, 0, 0)
+
+
+@dataclass
+class PtrError(Exception):
+    """An error in the user's input, with where it happened.
+
+    ``via`` lists macro call sites, innermost first, for errors raised while
+    running a statement that came from a macro body.
+    """
+
+    message: str
+    pos: Pos = NOWHERE
+    hint: str = ""
+    via: tuple = field(default=())
+    severity: str = "error"
+
+    def __post_init__(self) -> None:
+        Exception.__init__(self, self.message)
+
+    def __str__(self) -> str:
+        return self.render()
+
+    def at(self, pos: Pos, via: tuple = ()) -> "PtrError":
+        """This error, placed at ``pos`` if it has no place yet."""
+        if self.pos is NOWHERE or self.pos.source is None and pos.source is not None:
+            self.pos = pos
+        if via and not self.via:
+            self.via = tuple(via)
+        return self
+
+    def render(self) -> str:
+        head = f"{self.pos}: {self.severity}: {self.message}" if self.pos is not NOWHERE \
+            else f"{self.severity}: {self.message}"
+        parts = [head]
+        excerpt = self.pos.excerpt() if self.pos is not NOWHERE else ""
+        if excerpt:
+            parts.append(excerpt)
+        for call in self.via:
+            parts.append(f"  in a macro called at {call}")
+            ex = call.excerpt()
+            if ex:
+                parts.append(ex)
+        if self.hint:
+            parts.append(f"  hint: {self.hint}")
+        return "\n".join(parts)
+
+
+class PtrSyntaxError(PtrError):
+    """Text that does not parse."""
+
+
+class PtrTypeError(PtrError):
+    """Operands of the wrong kind of value."""
+
+
+class PtrNameError(PtrError):
+    """An unknown or ambiguous name."""
+
+
+class PtrRuntimeError(PtrError):
+    """A statement that cannot be carried out in the session's present state."""

@@ -1,0 +1,438 @@
+"""The world model: the memo's tree of part nodes, as plain data.
+
+Each :class:`Node` has the memo's fields: PNAME, DAD, SON (the son most
+recently affixed), EBRO and YBRO (elder and younger brother), HOWAFFIXED
+(``INDEPENDENT`` 0, ``RIGID`` 1, ``NONRIGID`` 2) and XF (a :class:`Trans`: the
+location relative to DAD, or relative to WORLD when independent).
+
+:class:`World` holds the tree, an index from names to live nodes (so finding
+a name never scans the tree), and the memo's algorithms: absolute location,
+storing an absolute location (which moves rigid parents), affixment with its
+cycle check, kill and unkill, copy and merge.  Every change goes through
+``_set``, which writes an undo record while a transaction is open, so a
+statement that fails part-way can be rolled back exactly.
+
+Lengths in XF are in the session's unit; this module does not care which.
+"""
+from __future__ import annotations
+
+import difflib
+from typing import Iterator
+
+from .errors import PtrNameError, PtrRuntimeError
+from .values import IDENTITY, Trans
+
+INDEPENDENT, RIGID, NONRIGID = 0, 1, 2
+HOW_NAMES = {INDEPENDENT: "independent", RIGID: "rigid", NONRIGID: "nonrigid"}
+HOW_MARK = {INDEPENDENT: "-", RIGID: "*", NONRIGID: "+"}
+HOW_BY_NAME = {v: k for k, v in HOW_NAMES.items()}
+
+# Protection flags for the system's own nodes.
+NO_KILL, NO_AFFIX, NO_STORE, SYSTEM = 1, 2, 4, 8
+SYSTEM_NAMES = ("WORLD", "FIDUCIAL", "ARM", "POINTER")
+
+
+class Node:
+    """One part or feature.  Links are object references; ``alive`` is False while killed."""
+
+    __slots__ = ("pname", "dad", "son", "ebro", "ybro", "how", "xf", "id", "alive",
+                 "flags", "restore", "__weakref__")
+
+    def __init__(self, pname: str, nid: int, how: int = INDEPENDENT, xf: Trans = IDENTITY):
+        self.pname = pname
+        self.dad: Node | None = None
+        self.son: Node | None = None
+        self.ebro: Node | None = None
+        self.ybro: Node | None = None
+        self.how = how
+        self.xf = xf
+        self.id = nid
+        self.alive = True
+        self.flags = 0
+        self.restore: tuple | None = None  # (dad, ebro, ybro) while killed
+
+    def __repr__(self) -> str:
+        return f"<Node {self.pname}#{self.id}>"
+
+    def children(self) -> list["Node"]:
+        """Sons, eldest first (the order they were affixed)."""
+        out = []
+        c = self.son
+        while c is not None:
+            out.append(c)
+            c = c.ebro
+        out.reverse()
+        return out
+
+
+class World:
+    """The affixment tree, rooted at WORLD."""
+
+    def __init__(self) -> None:
+        self._next_id = 0
+        self.by_name: dict[str, dict[int, Node]] = {}
+        self.log: list | None = None
+        self.root = self._make("WORLD", INDEPENDENT, IDENTITY)
+        self.root.flags = NO_KILL | NO_AFFIX | NO_STORE
+        self._index_add(self.root)
+
+    # -- transactions ---------------------------------------------------------
+    def begin(self) -> None:
+        self.log = []
+
+    def commit(self) -> None:
+        self.log = None
+
+    def rollback(self) -> None:
+        log, self.log = self.log, None
+        if not log:
+            return
+        for entry in reversed(log):
+            kind = entry[0]
+            if kind == "set":
+                _, node, field, old = entry
+                setattr(node, field, old)
+            elif kind == "add":
+                _, node = entry
+                self.by_name[node.pname].pop(node.id, None)
+                if not self.by_name[node.pname]:
+                    del self.by_name[node.pname]
+            elif kind == "del":
+                _, node = entry
+                self.by_name.setdefault(node.pname, {})[node.id] = node
+            elif kind == "id":
+                self._next_id = entry[1]
+
+    def _set(self, node: Node, field: str, value) -> None:
+        if self.log is not None:
+            self.log.append(("set", node, field, getattr(node, field)))
+        setattr(node, field, value)
+
+    def _index_add(self, node: Node) -> None:
+        self.by_name.setdefault(node.pname, {})[node.id] = node
+        if self.log is not None:
+            self.log.append(("add", node))
+
+    def _index_del(self, node: Node) -> None:
+        bucket = self.by_name.get(node.pname)
+        if bucket is None or node.id not in bucket:
+            return
+        del bucket[node.id]
+        if not bucket:
+            del self.by_name[node.pname]
+        if self.log is not None:
+            self.log.append(("del", node))
+
+    def _make(self, pname: str, how: int, xf: Trans) -> Node:
+        if self.log is not None:
+            self.log.append(("id", self._next_id))
+        node = Node(pname, self._next_id, how, xf)
+        self._next_id += 1
+        return node
+
+    # -- links ----------------------------------------------------------------
+    def _link_youngest(self, node: Node, dad: Node) -> None:
+        old = dad.son
+        self._set(node, "dad", dad)
+        self._set(node, "ebro", old)
+        self._set(node, "ybro", None)
+        if old is not None:
+            self._set(old, "ybro", node)
+        self._set(dad, "son", node)
+
+    def _link_after(self, node: Node, dad: Node, ebro: Node) -> None:
+        """Link ``node`` as the younger brother of ``ebro`` (a son of ``dad``)."""
+        y = ebro.ybro
+        self._set(node, "dad", dad)
+        self._set(node, "ebro", ebro)
+        self._set(node, "ybro", y)
+        self._set(ebro, "ybro", node)
+        if y is None:
+            self._set(dad, "son", node)
+        else:
+            self._set(y, "ebro", node)
+
+    def _link_before(self, node: Node, dad: Node, ybro: Node) -> None:
+        """Link ``node`` as the elder brother of ``ybro`` (a son of ``dad``)."""
+        e = ybro.ebro
+        self._set(node, "dad", dad)
+        self._set(node, "ybro", ybro)
+        self._set(node, "ebro", e)
+        self._set(ybro, "ebro", node)
+        if e is not None:
+            self._set(e, "ybro", node)
+
+    def _unlink(self, node: Node) -> None:
+        dad = node.dad
+        if dad is None:
+            return
+        e, y = node.ebro, node.ybro
+        if y is None:
+            self._set(dad, "son", e)
+        else:
+            self._set(y, "ebro", e)
+        if e is not None:
+            self._set(e, "ybro", y)
+        self._set(node, "ebro", None)
+        self._set(node, "ybro", None)
+
+    # -- building -------------------------------------------------------------
+    def add(self, pname: str, dad: Node | None = None, how: int = INDEPENDENT,
+            xf: Trans = IDENTITY) -> Node:
+        """A new live node, linked as the youngest son of ``dad`` (WORLD by default)."""
+        node = self._make(pname.upper(), how, xf)
+        self._link_youngest(node, dad or self.root)
+        self._index_add(node)
+        return node
+
+    # -- queries --------------------------------------------------------------
+    def abs_loc(self, node: Node) -> Trans:
+        """The memo's algorithm: compose XF up to the first independent node."""
+        x = node.xf
+        n = node
+        while n.how != INDEPENDENT and n.dad is not None:
+            n = n.dad
+            x = n.xf * x
+        return x
+
+    def is_ancestor(self, anc: Node, node: Node) -> bool:
+        """True if ``anc`` is ``node`` or one of its ancestors."""
+        n = node
+        while n is not None:
+            if n is anc:
+                return True
+            n = n.dad
+        return False
+
+    def path(self, node: Node) -> str:
+        names = []
+        n = node
+        while n is not None:
+            names.append(n.pname)
+            n = n.dad
+        return ".".join(reversed(names))
+
+    def walk(self, node: Node) -> Iterator[tuple[Node, int]]:
+        """Pre-order (eldest son first), with depth below ``node``; no recursion."""
+        stack = [(node, 0)]
+        while stack:
+            n, d = stack.pop()
+            yield n, d
+            c = n.son  # youngest first onto the stack, so the eldest comes out first
+            while c is not None:
+                stack.append((c, d + 1))
+                c = c.ebro
+
+    def size(self, node: Node | None = None) -> int:
+        return sum(1 for _ in self.walk(node or self.root))
+
+    def carrier_chain(self, node: Node) -> list[Node]:
+        """Nodes from ``node`` up to (excluding) its first independent ancestor-or-self's dad."""
+        out = [node]
+        n = node
+        while n.how != INDEPENDENT and n.dad is not None:
+            n = n.dad
+            out.append(n)
+        return out
+
+    def find(self, parts: tuple[str, ...] | list[str], under: Node) -> Node:
+        """Resolve a dotted name: the unique ``parts[0]`` in the subtree of ``under``,
+        then the unique ``parts[1]`` in the subtree of that, and so on."""
+        scope = under
+        for i, raw in enumerate(parts):
+            name = raw.upper()
+            scope = self._find_one(name, scope, ".".join(p.upper() for p in parts[: i + 1]))
+        return scope
+
+    def _find_one(self, name: str, scope: Node, shown: str) -> Node:
+        bucket = self.by_name.get(name)
+        found: list[Node] = []
+        if bucket:
+            if scope is self.root:
+                found = list(bucket.values())[:12]
+            else:
+                for cand in bucket.values():
+                    if self.is_ancestor(scope, cand):
+                        found.append(cand)
+                        if len(found) > 11:
+                            break
+        if len(found) == 1:
+            return found[0]
+        where = self.path(scope)
+        if not found:
+            close = difflib.get_close_matches(name, list(self.by_name), n=5, cutoff=0.6)
+            hint = ("did you mean " + ", ".join(close) + "?") if close else ""
+            if bucket:
+                elsewhere = ", ".join(self.path(n) for n in list(bucket.values())[:6])
+                hint = f"there is {name} elsewhere: {elsewhere}; name an ancestor or change P:"
+            raise PtrNameError(f"no node named {shown} under {where}", hint=hint)
+        more = "" if len(found) <= 11 else ", …"
+        cands = ", ".join(self.path(n) for n in found[:11]) + more
+        raise PtrNameError(
+            f"{shown} is ambiguous under {where}: it could be {cands}",
+            hint="name an ancestor whose subtree holds only one (as in bracket.bore), "
+                 "set P: to a subtree, or move a cursor there")
+
+    # -- the memo's editing algorithms ----------------------------------------
+    def set_xf(self, node: Node, xf: Trans) -> None:
+        """Store relative: XF ← xf."""
+        if node.flags & NO_STORE:
+            raise PtrRuntimeError(f"{node.pname}'s location cannot be stored into",
+                                  hint="ARM is the manipulator's own location: use amove or dmove"
+                                  if node.pname == "ARM" else "")
+        self._set(node, "xf", xf)
+
+    def force_xf(self, node: Node, xf: Trans) -> None:
+        """Set XF without checks (the arm's reading of its own location)."""
+        self._set(node, "xf", xf)
+
+    def set_abs(self, node: Node, x: Trans) -> None:
+        """Store absolute, by the memo's algorithm: rigid parents move."""
+        n = node
+        moved = [node.pname]
+        while n.how == RIGID and n.dad is not None:
+            x = x * n.xf.inverse()
+            n = n.dad
+            moved.append(n.pname)
+        if n.flags & NO_STORE:
+            chain = " → ".join(moved)
+            raise PtrRuntimeError(
+                f"storing the absolute location of {node.pname} would move {n.pname} "
+                f"(rigid chain {chain})" if n is not node else
+                f"{node.pname}'s location cannot be stored into",
+                hint="store it while the node is independent, then affix it; or use @node← "
+                     "to set the relative location")
+        if n.how == NONRIGID and n.dad is not None:
+            self._set(n, "xf", self.abs_loc(n.dad).inverse() * x)
+        else:
+            self._set(n, "xf", x)
+
+    def affix(self, node: Node, dad: Node, how: int) -> None:
+        """The memo's six steps: cycle check, absolute XF, unlink, HOWAFFIXED, relative XF, link."""
+        if node.flags & NO_AFFIX:
+            raise PtrRuntimeError(f"{node.pname} cannot be re-affixed")
+        if self.is_ancestor(node, dad):
+            if node is dad:
+                raise PtrRuntimeError(f"cannot affix {node.pname} to itself (N: and D: are the same node)")
+            raise PtrRuntimeError(
+                f"affixing {node.pname} to {dad.pname} would make a cycle: "
+                f"{node.pname} is an ancestor of {dad.pname} ({self.path(dad)})")
+        if not dad.alive or not node.alive:
+            raise PtrRuntimeError("cannot affix a killed node")
+        x = self.abs_loc(node)
+        self._unlink(node)
+        self._set(node, "how", how)
+        if how != INDEPENDENT:
+            x = self.abs_loc(dad).inverse() * x
+        self._set(node, "xf", x)
+        self._link_youngest(node, dad)
+
+    def kill(self, node: Node) -> None:
+        """Unlink the subtree at ``node``; it keeps what it needs to be restored."""
+        if node.flags & NO_KILL:
+            raise PtrRuntimeError(f"{node.pname} cannot be killed")
+        for n, _ in self.walk(node):
+            if n.flags & NO_KILL:
+                raise PtrRuntimeError(f"cannot kill {node.pname}: it holds {n.pname}, which cannot be killed")
+        self._set(node, "restore", (node.dad, node.ebro, node.ybro))
+        self._unlink(node)
+        for n, _ in self.walk(node):
+            self._set(n, "alive", False)
+            self._index_del(n)
+
+    def unkill(self, node: Node) -> str:
+        """Link a killed subtree back where it was.  Returns a note if it could not be."""
+        dad, ebro, ybro = node.restore or (self.root, None, None)
+        note = ""
+        if dad is None or not dad.alive:
+            x = self.abs_loc(node)
+            self._set(node, "how", INDEPENDENT)
+            self._set(node, "xf", x)
+            note = (f"{node.pname}'s parent {dad.pname if dad else '?'} is gone; "
+                    f"restored as an independent subpart of WORLD")
+            self._link_youngest(node, self.root)
+        elif ebro is not None and ebro.alive and ebro.dad is dad:
+            self._link_after(node, dad, ebro)
+        elif ybro is not None and ybro.alive and ybro.dad is dad:
+            self._link_before(node, dad, ybro)
+        else:
+            self._link_youngest(node, dad)
+        self._set(node, "restore", None)
+        for n, _ in self.walk(node):
+            self._set(n, "alive", True)
+            self._index_add(n)
+        return note
+
+    def copy(self, node: Node) -> Node:
+        """A copy of the subtree, independent under WORLD at the same absolute location."""
+        top = self.add(node.pname, self.root, INDEPENDENT, self.abs_loc(node))
+        top.flags = 0
+        work = [(node, top)]
+        while work:
+            src, dst = work.pop()
+            for c in src.children():
+                nc = self.add(c.pname, dst, c.how, c.xf)
+                work.append((c, nc))
+        return top
+
+    def merge(self, node: Node, dad: Node) -> int:
+        """Move every son of ``node`` to ``dad``, keeping each affixment and XF.  Returns the count."""
+        if node is dad:
+            raise PtrRuntimeError(f"cannot merge {node.pname} into itself (N: and D: are the same node)")
+        if self.is_ancestor(node, dad):
+            raise PtrRuntimeError(
+                f"cannot merge {node.pname}'s subparts into {dad.pname}: "
+                f"{dad.pname} is inside {node.pname}'s subtree")
+        if not dad.alive:
+            raise PtrRuntimeError("cannot merge into a killed node")
+        sons = node.children()
+        for s in sons:
+            if s.flags & NO_AFFIX:
+                raise PtrRuntimeError(f"cannot merge: {s.pname} cannot be re-affixed")
+        for s in sons:
+            self._unlink(s)
+            self._link_youngest(s, dad)
+        return len(sons)
+
+    def graft(self, src: "World", node: Node, dad: Node, how: int, xf: Trans) -> Node:
+        """Copy the subtree at ``node`` of another world under ``dad`` here."""
+        top = self.add(node.pname, dad, how, xf)
+        work = [(node, top)]
+        while work:
+            s, d = work.pop()
+            for c in s.children():
+                work.append((c, self.add(c.pname, d, c.how, c.xf)))
+        return top
+
+    # -- consistency (for tests and for load) ---------------------------------
+    def check(self) -> None:
+        """Raise AssertionError if links or the name index are inconsistent."""
+        seen = set()
+        for n, _ in self.walk(self.root):
+            assert n.alive, n
+            assert n.id not in seen, n
+            seen.add(n.id)
+            assert self.by_name[n.pname][n.id] is n, n
+            c, prev = n.son, None
+            while c is not None:
+                assert c.dad is n, (c, n)
+                assert c.ybro is prev, (c, prev)
+                prev, c = c, c.ebro
+        count = sum(len(b) for b in self.by_name.values())
+        assert count == len(seen), (count, len(seen))
+
+
+def initial_world(fiducial: Trans = IDENTITY, arm: Trans = IDENTITY,
+                  pointer: Trans = IDENTITY) -> World:
+    """The tree when the system is turned on: WORLD with FIDUCIAL (rigid, at its
+    known place), ARM (its XF the manipulator's location) and POINTER (rigid under
+    ARM, its XF the believed tip offset)."""
+    w = World()
+    w.root.flags |= SYSTEM
+    fid = w.add("FIDUCIAL", w.root, RIGID, fiducial)
+    fid.flags = NO_KILL | SYSTEM
+    a = w.add("ARM", w.root, NONRIGID, arm)
+    a.flags = NO_KILL | NO_AFFIX | NO_STORE | SYSTEM
+    p = w.add("POINTER", a, RIGID, pointer)
+    p.flags = NO_KILL | NO_AFFIX | SYSTEM
+    return w

@@ -1,0 +1,417 @@
+"""The values of the arithmetic section: scalars, vectors and transes.
+
+Values are immutable.  Their typeout is the language's typein, so what
+``print`` writes can be pasted back:
+
+* a scalar is a number: ``25.4``
+* a vector is ``V x y z``
+* a trans is ``T w θ φ x y z``: rotate w° about z, then θ° about the new y,
+  then φ° about the new z (intrinsic ZYZ), then translate by (x, y, z).
+
+Canonical angles: θ in [0, 180]; w and φ in (−180, 180]; at θ = 0 or 180,
+φ = 0.  Rotations by multiples of 90° are built exactly (no 6e-17 residue), so
+``T 0 180 0 5.1 2 0`` types out as it was typed in.
+
+Nothing here imports Drake; the tests use Drake's RigidTransform as an oracle.
+"""
+from __future__ import annotations
+
+import math
+from typing import Union
+
+import numpy as np
+
+__all__ = ["Scalar", "Vector", "Trans", "Value", "fmt_number", "rot_x", "rot_y", "rot_z",
+           "sind", "cosd", "type_name", "ValueError_", "binary", "unary", "construct",
+           "distance", "IDENTITY"]
+
+
+class ValueError_(Exception):
+    """An arithmetic operation that is undefined for its operands (the caller adds a position)."""
+
+
+def fmt_number(x: float, digits: int | None = None) -> str:
+    """Shortest decimal text that reads back to ``x`` (``digits``: round first)."""
+    x = float(x)
+    if digits is not None:
+        x = round(x, digits)
+    if x == 0.0:
+        return "0"
+    if x == int(x) and abs(x) < 1e15:
+        return str(int(x))
+    text = repr(x)
+    if "e" in text:
+        mant, exp = text.split("e")
+        return f"{mant}e{int(exp)}"
+    return text
+
+
+def sind(deg: float) -> float:
+    """sin of an angle in degrees, exact at multiples of 90°."""
+    q, r = divmod(float(deg), 90.0)
+    if r == 0.0:
+        return (0.0, 1.0, 0.0, -1.0)[int(q) % 4]
+    return math.sin(math.radians(deg))
+
+
+def cosd(deg: float) -> float:
+    """cos of an angle in degrees, exact at multiples of 90°."""
+    q, r = divmod(float(deg), 90.0)
+    if r == 0.0:
+        return (1.0, 0.0, -1.0, 0.0)[int(q) % 4]
+    return math.cos(math.radians(deg))
+
+
+def rot_x(deg: float) -> np.ndarray:
+    c, s = cosd(deg), sind(deg)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def rot_y(deg: float) -> np.ndarray:
+    c, s = cosd(deg), sind(deg)
+    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+
+
+def rot_z(deg: float) -> np.ndarray:
+    c, s = cosd(deg), sind(deg)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def _canon_angle(a: float) -> float:
+    """An angle in degrees, in (−180, 180]."""
+    a = math.fmod(a, 360.0)
+    if a <= -180.0:
+        a += 360.0
+    elif a > 180.0:
+        a -= 360.0
+    if a == 0.0:
+        a = 0.0  # no -0
+    return a
+
+
+class Scalar:
+    """A number.  Scalars carry no unit."""
+
+    __slots__ = ("value",)
+    kind = "scalar"
+
+    def __init__(self, value: float):
+        object.__setattr__(self, "value", float(value))
+
+    def __setattr__(self, *_):
+        raise AttributeError("values are immutable")
+
+    def __eq__(self, other):
+        return isinstance(other, Scalar) and self.value == other.value
+
+    def __hash__(self):
+        return hash(("S", self.value))
+
+    def typeout(self, digits: int | None = None) -> str:
+        return fmt_number(self.value, digits)
+
+    def __str__(self):
+        return self.typeout()
+
+    def __repr__(self):
+        return f"Scalar({self.value!r})"
+
+
+class Vector:
+    """A 3-vector (length in the session's unit)."""
+
+    __slots__ = ("v",)
+    kind = "vector"
+
+    def __init__(self, x, y=None, z=None):
+        if y is None:
+            arr = np.array(x, dtype=float).reshape(3)
+        else:
+            arr = np.array([x, y, z], dtype=float)
+        arr.setflags(write=False)
+        object.__setattr__(self, "v", arr)
+
+    def __setattr__(self, *_):
+        raise AttributeError("values are immutable")
+
+    @property
+    def x(self) -> float:
+        return float(self.v[0])
+
+    @property
+    def y(self) -> float:
+        return float(self.v[1])
+
+    @property
+    def z(self) -> float:
+        return float(self.v[2])
+
+    def __eq__(self, other):
+        return isinstance(other, Vector) and bool(np.array_equal(self.v, other.v))
+
+    def __hash__(self):
+        return hash(("V",) + tuple(self.v.tolist()))
+
+    def typeout(self, digits: int | None = None) -> str:
+        return "V " + " ".join(fmt_number(c, digits) for c in self.v)
+
+    def __str__(self):
+        return self.typeout()
+
+    def __repr__(self):
+        return f"Vector({self.x!r}, {self.y!r}, {self.z!r})"
+
+
+class Trans:
+    """A rigid transformation: a rotation matrix and a displacement.
+
+    ``Trans.from_angles(w, θ, φ, x, y, z)`` builds the memo's ``T`` literal;
+    ``t * u`` composes, ``t * v`` (a Vector) transforms a point,
+    ``t.inverse()`` inverts.
+    """
+
+    __slots__ = ("R", "p")
+    kind = "trans"
+
+    def __init__(self, R=None, p=None):
+        Rm = np.eye(3) if R is None else np.array(R, dtype=float).reshape(3, 3)
+        pv = np.zeros(3) if p is None else np.array(p, dtype=float).reshape(3)
+        Rm.setflags(write=False)
+        pv.setflags(write=False)
+        object.__setattr__(self, "R", Rm)
+        object.__setattr__(self, "p", pv)
+
+    def __setattr__(self, *_):
+        raise AttributeError("values are immutable")
+
+    # -- constructors ---------------------------------------------------------
+    @classmethod
+    def identity(cls) -> "Trans":
+        return IDENTITY
+
+    @classmethod
+    def from_angles(cls, w, theta, phi, x=0.0, y=0.0, z=0.0) -> "Trans":
+        R = rot_z(w) @ rot_y(theta) @ rot_z(phi)
+        return cls(R, (x, y, z))
+
+    @classmethod
+    def from_matrix(cls, M) -> "Trans":
+        M = np.asarray(M, dtype=float)
+        return cls(M[:3, :3], M[:3, 3])
+
+    @classmethod
+    def translation(cls, x, y=None, z=None) -> "Trans":
+        v = np.array(x, dtype=float).reshape(3) if y is None else np.array([x, y, z], float)
+        return cls(np.eye(3), v)
+
+    # -- algebra --------------------------------------------------------------
+    def __mul__(self, other):
+        if isinstance(other, Trans):
+            return Trans(self.R @ other.R, self.R @ other.p + self.p)
+        if isinstance(other, Vector):
+            return Vector(self.R @ other.v + self.p)
+        return NotImplemented
+
+    def inverse(self) -> "Trans":
+        Rt = self.R.T
+        return Trans(Rt, -(Rt @ self.p))
+
+    def rpart(self) -> "Trans":
+        return Trans(self.R, None)
+
+    def dpart(self) -> Vector:
+        return Vector(self.p)
+
+    def matrix(self) -> np.ndarray:
+        M = np.eye(4)
+        M[:3, :3] = self.R
+        M[:3, 3] = self.p
+        return M
+
+    def scaled(self, factor: float) -> "Trans":
+        """The same rotation, the displacement times ``factor`` (a change of length unit)."""
+        return Trans(self.R, self.p * factor)
+
+    # -- typeout --------------------------------------------------------------
+    def angles(self) -> tuple[float, float, float]:
+        """(w, θ, φ) in degrees, canonical: θ in [0,180], at θ = 0 or 180, φ = 0."""
+        R = self.R
+        s = math.hypot(R[0, 2], R[1, 2])
+        theta = math.degrees(math.atan2(s, R[2, 2]))
+        if s < 1e-12:
+            if R[2, 2] > 0:  # θ = 0: R = Rz(w + φ)
+                theta = 0.0
+                w = math.degrees(math.atan2(R[1, 0], R[0, 0]))
+            else:  # θ = 180: R = Rz(w) Ry(180) Rz(φ) = Rz(w - φ) Ry(180)
+                theta = 180.0
+                # Rz(w)Ry(180) = [[-cw, -sw, 0], [-sw, cw, 0], [0, 0, -1]]
+                w = math.degrees(math.atan2(-R[0, 1], R[1, 1]))
+            phi = 0.0
+        else:
+            w = math.degrees(math.atan2(R[1, 2], R[0, 2]))
+            phi = math.degrees(math.atan2(R[2, 1], -R[2, 0]))
+        return _canon_angle(w), theta + 0.0, _canon_angle(phi)
+
+    def typeout(self, digits: int | None = None) -> str:
+        w, th, ph = self.angles()
+        nums = (w, th, ph, *self.p)
+        return "T " + " ".join(fmt_number(c, digits) for c in nums)
+
+    def __str__(self):
+        return self.typeout()
+
+    def __repr__(self):
+        return f"Trans.from_angles({', '.join(repr(float(c)) for c in (*self.angles(), *self.p))})"
+
+    def __eq__(self, other):
+        return isinstance(other, Trans) and bool(np.array_equal(self.R, other.R)) \
+            and bool(np.array_equal(self.p, other.p))
+
+    def __hash__(self):
+        return hash(("T",) + tuple(self.R.ravel().tolist()) + tuple(self.p.tolist()))
+
+    def isclose(self, other: "Trans", pos_tol: float = 1e-9, ang_tol_deg: float = 1e-7) -> bool:
+        return distance(self, other)[0] <= pos_tol and distance(self, other)[1] <= ang_tol_deg
+
+
+def distance(a: Trans, b: Trans) -> tuple[float, float]:
+    """(displacement difference, rotation angle between them in degrees)."""
+    dp = float(np.linalg.norm(a.p - b.p))
+    Rr = a.R.T @ b.R
+    c = max(-1.0, min(1.0, (float(np.trace(Rr)) - 1.0) / 2.0))
+    # acos is ill-conditioned near 0; use the skew part for small angles
+    skew = np.array([Rr[2, 1] - Rr[1, 2], Rr[0, 2] - Rr[2, 0], Rr[1, 0] - Rr[0, 1]])
+    ang = math.degrees(math.atan2(float(np.linalg.norm(skew)) / 2.0, c))
+    return dp, ang
+
+
+IDENTITY = Trans()
+
+Value = Union[Scalar, Vector, Trans]
+
+
+def type_name(v) -> str:
+    """'scalar', 'vector' or 'trans'."""
+    return v.kind
+
+
+# -- operators (the memo's table) ---------------------------------------------
+def _undefined(op: str, *vals) -> ValueError_:
+    kinds = " and ".join(type_name(v) for v in vals)
+    return ValueError_(f"{op} is undefined for {kinds}")
+
+
+def binary(op: str, a: Value, b: Value) -> Value:
+    """``S:[1] op S:[0]`` with ``a`` = S:[1] and ``b`` = S:[0]."""
+    ka, kb = a.kind, b.kind
+    if op in ("+", "-", "*", "/"):
+        if ka == "scalar" and kb == "scalar":
+            x, y = a.value, b.value
+            if op == "+":
+                return Scalar(x + y)
+            if op == "-":
+                return Scalar(x - y)
+            if op == "*":
+                return Scalar(x * y)
+            if y == 0.0:
+                raise ValueError_("division by zero")
+            return Scalar(x / y)
+        if {ka, kb} == {"scalar", "vector"}:
+            if op == "/" and kb == "vector":
+                raise _undefined("/", a, b)
+            va = a.v if ka == "vector" else a.value
+            vb = b.v if kb == "vector" else b.value
+            if op == "+":
+                return Vector(va + vb)
+            if op == "-":
+                return Vector(va - vb)
+            if op == "*":
+                return Vector(va * vb)
+            if vb == 0.0:
+                raise ValueError_("division by zero")
+            return Vector(va / vb)
+        if ka == "vector" and kb == "vector":
+            if op == "+":
+                return Vector(a.v + b.v)
+            if op == "-":
+                return Vector(a.v - b.v)
+            if op == "*":
+                return Scalar(float(a.v @ b.v))
+            raise _undefined("/", a, b)
+        if op == "*" and ka == "trans" and kb in ("trans", "vector"):
+            return a * b
+        raise _undefined(op, a, b)
+    if op == "cross":
+        if ka == "vector" and kb == "vector":
+            return Vector(np.cross(a.v, b.v))
+        raise _undefined("cross", a, b)
+    raise ValueError_(f"unknown operator {op}")
+
+
+def unary(op: str, a: Value) -> Value:
+    k = a.kind
+    if op == "neg":
+        if k == "scalar":
+            return Scalar(-a.value)
+        if k == "vector":
+            return Vector(-a.v)
+        raise _undefined("-- (unary minus)", a)
+    if op == "inverse":
+        if k == "trans":
+            return a.inverse()
+        raise _undefined("inverse", a)
+    if op == "magn":
+        if k == "scalar":
+            return Scalar(abs(a.value))
+        if k == "vector":
+            return Scalar(float(np.linalg.norm(a.v)))
+        raise _undefined("magn", a)
+    if op == "dpart":
+        if k == "trans":
+            return a.dpart()
+        raise _undefined("dpart", a)
+    if op == "rpart":
+        if k == "trans":
+            return a.rpart()
+        raise _undefined("rpart", a)
+    if op == "vtrans":
+        if k == "vector":
+            return Trans.translation(a.v)
+        raise _undefined("vtrans", a)
+    if op in ("xpart", "ypart", "zpart"):
+        if k == "vector":
+            return Scalar(float(a.v["xyz".index(op[0])]))
+        raise _undefined(op, a)
+    raise ValueError_(f"unknown operator {op}")
+
+
+def construct(origin: Value, zpoint: Value, xzpoint: Value) -> Trans:
+    """The memo's construct: T⁻¹·S:[2] = 0, T⁻¹·S:[1] = (0,0,z>0), T⁻¹·S:[0] = (x>0,0,z).
+
+    ``origin`` = S:[2], ``zpoint`` = S:[1], ``xzpoint`` = S:[0].
+    """
+    for v in (origin, zpoint, xzpoint):
+        if v.kind != "vector":
+            raise ValueError_("construct needs three vectors, got "
+                              + ", ".join(type_name(x) for x in (origin, zpoint, xzpoint)))
+    o, pz, px = origin.v, zpoint.v, xzpoint.v
+    ez = pz - o
+    nz = float(np.linalg.norm(ez))
+    scale = max(nz, float(np.linalg.norm(px - o)), 1e-300)
+    if nz <= 1e-12 * max(1.0, float(np.linalg.norm(o))):
+        raise ValueError_("construct: the origin S:[2] and the z-axis point S:[1] coincide")
+    ez = ez / nz
+    d = px - o
+    ex = d - (d @ ez) * ez
+    nx = float(np.linalg.norm(ex))
+    if nx <= 1e-9 * scale:
+        raise ValueError_("construct: the three points are collinear (S:[0] lies on the line "
+                          "through S:[2] and S:[1]), so they define no xz-plane")
+    ex = ex / nx
+    ey = np.cross(ez, ex)
+    R = np.column_stack([ex, ey, ez])
+    return Trans(R, o)
+
+
+def zero_of(kind: str) -> Value:
+    return {"scalar": Scalar(0.0), "vector": Vector(0, 0, 0), "trans": IDENTITY}[kind]
