@@ -1,0 +1,353 @@
+"""The PTR abstract syntax tree: frozen, slotted dataclasses.
+
+Every node has a ``pos`` (where it starts in its source) that equality and
+hashing ignore, so two parses of differently spelled text compare equal when
+they mean the same.  Statements also carry ``via``: the macro call sites they
+were expanded through, innermost first (empty for statements written
+directly).
+
+Registers are single letters: cursors ``N D P R M T K``, stacks ``A B O``.
+A ``target`` of ``None`` means the statement named no register and uses the
+default (see :mod:`pointing.lang.registers`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from .errors import NOWHERE, Pos
+
+CURSORS = "NDPRMTK"
+STACKS = "ABO"
+REGISTERS = CURSORS + STACKS
+
+
+def _pos():
+    return field(default=NOWHERE, compare=False, hash=False, repr=False)
+
+
+# -- operands ------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Number:
+    value: float
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class Param:
+    """``$name`` in a macro body; replaced by the call's argument on expansion."""
+    name: str  # without the $, upper case
+    pos: Pos = _pos()
+
+
+Atom = Union[Number, Param]
+
+
+@dataclass(frozen=True, slots=True)
+class VectorLit:
+    x: Atom
+    y: Atom
+    z: Atom
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class TransLit:
+    w: Atom
+    theta: Atom
+    phi: Atom
+    x: Atom
+    y: Atom
+    z: Atom
+    pos: Pos = _pos()
+
+    @property
+    def atoms(self) -> tuple:
+        return (self.w, self.theta, self.phi, self.x, self.y, self.z)
+
+
+@dataclass(frozen=True, slots=True)
+class Register:
+    """``a:`` / ``n:`` as an operand; ``pop`` for ``o:↑`` / ``n:↑``."""
+    reg: str
+    pop: bool = False
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class Name:
+    """A node spec by name: ``bore`` or ``bracket.bore`` (parts upper case).
+
+    As a value it is the node's absolute location."""
+    parts: tuple[str, ...]
+    pos: Pos = _pos()
+
+    @property
+    def text(self) -> str:
+        return ".".join(self.parts)
+
+
+Spec = Union[Name, Register, Param]
+
+
+@dataclass(frozen=True, slots=True)
+class RelLoc:
+    """``@spec``: the node's XF (location relative to its parent)."""
+    spec: Spec
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class AbsLoc:
+    """``|spec``: the node's absolute location."""
+    spec: Spec
+    pos: Pos = _pos()
+
+
+Source = Union[Number, Param, VectorLit, TransLit, Register, Name, RelLoc, AbsLoc]
+
+
+# -- statements ----------------------------------------------------------------
+def _via():
+    return field(default=(), compare=False, hash=False, repr=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Assign:
+    """``c:←spec`` (push a cursor) or ``s:←value`` (push onto a stack)."""
+    target: str | None
+    source: Source
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Pop:
+    """``c:↑`` / ``s:↑``; ``k:↑`` unkills."""
+    target: str | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Exchange:
+    target: str | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Navigate:
+    """``c:∧∨<>``: moves, each one of 'dad', 'son', 'ybro', 'ebro'."""
+    target: str | None
+    moves: tuple[str, ...]
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Op:
+    """An operator of the arithmetic section or a motion (``amove``, ``dmove``)."""
+    target: str | None
+    op: str  # '+', '-', '*', '/', 'neg', 'cross', 'inverse', ..., 'amove', 'dmove'
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Store:
+    """``@spec←value`` (relative), ``|spec←value`` or ``spec←value`` (absolute)."""
+    dest: Union[RelLoc, AbsLoc, Name, Param]
+    source: Source
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class New:
+    name: Union[str, Param]
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Affix:
+    how: str  # 'rigid' | 'nonrigid' | 'independent'
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Kill:
+    spec: Spec | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Copy:
+    spec: Spec | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Merge:
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Free:
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Joy:
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Save:
+    path: str
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Load:
+    path: str
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Al:
+    path: str | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Use:
+    path: str
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Edit:
+    """``edit lhs``: interactive only."""
+    lhs: Union[RelLoc, AbsLoc, Name, Register, Param]
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Print:
+    source: Source
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Show:
+    spec: Spec | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+UNITS = ("inches", "cm", "mm", "m")
+
+
+@dataclass(frozen=True, slots=True)
+class Set:
+    """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``."""
+    setting: str  # 'units' | 'noise' | 'seed'
+    value: Union[str, Number, Param]
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class HandTouch:
+    frame: Union[str, Param]
+    offset: VectorLit | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class HandJoints:
+    values: tuple  # six atoms
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class HandBend:
+    offset: VectorLit
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Word:
+    """A bare word given as a macro argument (a name or a file)."""
+    text: str
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class MacroCall:
+    name: str
+    args: tuple  # Number | Name | Param | Word (a quoted string)
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class MacroDef:
+    name: str
+    params: tuple[str, ...]
+    body: tuple
+    block: bool = False
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
+                  Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                  HandJoints, HandBend, Scene, MacroCall, MacroDef]
+
+
+@dataclass(frozen=True, slots=True)
+class Comment:
+    """A ``{ … }`` or ``# …`` comment, kept so that ``ptr fmt`` can put it back."""
+    text: str
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True, slots=True)
+class Program:
+    statements: tuple
+    source: object = field(default=None, compare=False, hash=False, repr=False)
+    comments: tuple = field(default=(), compare=False, hash=False, repr=False)
+
+
+STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
+                   Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                   HandJoints, HandBend, Scene, MacroCall, MacroDef)
+
+MOTION_OPS = ("amove", "dmove")
+BINARY_OPS = ("+", "-", "*", "/", "cross")
+UNARY_OPS = ("neg", "inverse", "magn", "dpart", "rpart", "vtrans", "xpart", "ypart", "zpart")
+STACK_OPS = BINARY_OPS + UNARY_OPS + ("construct",) + MOTION_OPS

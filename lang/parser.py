@@ -1,0 +1,421 @@
+"""Text → AST.  ``parse(text, name)`` returns a :class:`Program` or raises PtrSyntaxError.
+
+The grammar is ``grammar/ptr.lark`` (LALR, contextual lexer).  The transformer
+only builds nodes; a few well-formedness rules that a grammar cannot say
+clearly (register letters, command words used as names, the shape of ``set``
+and ``hand``) are checked here so they get plain-words messages.  A Lark
+exception never leaves this module.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from . import ast as A
+from .errors import Pos, PtrError, PtrSyntaxError, Source
+
+# Command words: they cannot name a part or a macro.
+RESERVED = frozenset("""
+new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
+hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
+rpart vtrans construct xpart ypart zpart amove dmove
+""".split())
+
+NAV_MOVES = {"∧": "dad", "/\\": "dad", "getdad": "dad",
+             "∨": "son", "\\/": "son", "getson": "son",
+             "<": "ybro", "getybro": "ybro",
+             ">": "ebro", "getebro": "ebro"}
+
+OP_NAMES = {"--": "neg", "neg": "neg", "+": "+", "-": "-", "*": "*", "/": "/"}
+
+SETTINGS = ("units", "noise", "seed")
+
+# What a user would call each token, for "expected …" messages.
+TOKEN_WORDS = {
+    "ARROW": "← (or <-)", "POP": "↑ (or ^)", "EXCH": "↔ (or <->)", "NAV": "a cursor move (∧ ∨ < >)",
+    "OPNAME": "an operator", "AFFIXHOW": "rigid/nonrigid/independent", "REG": "a register (n: a: …)",
+    "FRAMENAME": "a scene frame (bracket::bore)", "NAME": "a name", "PARAM": "a $parameter",
+    "NUMBER": "a number", "STRING": 'a "string"', "PATH": "a file name", "_NL": "end of line",
+    "SEMICOLON": ";", "EQUAL": "=", "END": "end", "AT": "@", "VBAR": "|", "$END": "end of input",
+    "V": "v", "T": "t",
+}
+
+
+_comments: list[Token] = []  # filled by the lexer during one parse
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+    return Lark(text, parser="lalr", lexer="contextual", transformer=_BUILD,
+                maybe_placeholders=False, cache=False,
+                lexer_callbacks={"COMMENT": _comments.append})
+
+
+class _Build(Transformer):
+    """Parse tree → AST, run inside the LALR parser.  Each rule's first child is a
+    token (a keyword, a register, an arrow) or a node, and gives the position."""
+
+    def __init__(self):
+        super().__init__(visit_tokens=False)
+        self.src: Source | None = None
+
+    # -- helpers --------------------------------------------------------------
+    def _p(self, thing) -> Pos:
+        if isinstance(thing, Token):
+            return Pos(self.src, thing.line or 0, thing.column or 0)
+        return thing.pos
+
+    def _err(self, msg, where, hint="") -> PtrSyntaxError:
+        return PtrSyntaxError(msg, self._p(where), hint=hint)
+
+    def _reg(self, tok: Token) -> str:
+        letter = tok.value[0].upper()
+        if letter not in A.REGISTERS:
+            raise self._err(f"there is no register {letter}:", tok,
+                            "cursors are N: D: P: R: M: T: K:; stacks are A: B: O:")
+        return letter
+
+    def _name_parts(self, tok: Token) -> tuple[str, ...]:
+        parts = tuple(p.upper() for p in tok.value.split("."))
+        for p in parts:
+            if p.lower() in RESERVED:
+                raise self._err(f"{p} is a command word and cannot name a part", tok,
+                                "choose another name")
+        return parts
+
+    def _target(self, children):
+        if children and isinstance(children[0], Token) and children[0].type == "REG":
+            return self._reg(children[0]), children[1:]
+        return None, children
+
+    def _cursor_only(self, reg, tok, what):
+        if reg is not None and reg not in A.CURSORS:
+            raise self._err(f"{what} works on cursors (N: D: P: R: M: T: K:), not on the stack {reg}:", tok)
+
+    def _stack_only(self, reg, tok, what):
+        if reg is not None and reg not in "AB":
+            raise self._err(f"{what} works on the stacks A: and B:, not on {reg}:", tok,
+                            "O: only holds what was popped: fetch from it with a:←o:↑")
+
+    def _param(self, tok: Token) -> A.Param:
+        return A.Param(tok.value[1:].upper(), self._p(tok))
+
+    # -- program --------------------------------------------------------------
+    def start(self, children):
+        return A.Program(tuple(children), self.src)
+
+    def comments(self, toks) -> tuple:
+        return tuple(A.Comment(t.value, self._p(t)) for t in toks)
+
+    def macro_line(self, children):
+        kw, name_tok, params, *body = children
+        return self._macro(kw, name_tok, params, body, block=False)
+
+    def macro_block(self, children):
+        kw, name_tok, params, *body = children
+        body = [b for b in body if not (isinstance(b, Token) and b.type == "END")]
+        return self._macro(kw, name_tok, params, body, block=True)
+
+    def _macro(self, kw, name_tok, params, body, block):
+        if "." in name_tok.value:
+            raise self._err("a macro name cannot contain '.'", name_tok)
+        if name_tok.value.lower() in RESERVED:
+            raise self._err(f"{name_tok.value.upper()} is a command word and cannot name a macro",
+                            name_tok)
+        seen = set()
+        for p in params:
+            if p in seen:
+                raise self._err(f"parameter ${p} is given twice", name_tok)
+            seen.add(p)
+        return A.MacroDef(name_tok.value.upper(), tuple(params), tuple(body), block,
+                          pos=self._p(kw))
+
+    def params(self, children):
+        return [c.value[1:].upper() for c in children]
+
+    # -- register statements --------------------------------------------------
+    def assign(self, children):
+        reg, rest = self._target(children)
+        return A.Assign(reg, rest[1], pos=self._p(children[0]))
+
+    def pop(self, children):
+        reg, _ = self._target(children)
+        return A.Pop(reg, pos=self._p(children[0]))
+
+    def exch(self, children):
+        reg, rest = self._target(children)
+        self._stack_only(reg, children[0], "↔ (exchange)")
+        return A.Exchange(reg, pos=self._p(children[0]))
+
+    def nav(self, children):
+        reg, rest = self._target(children)
+        self._cursor_only(reg, children[0], "a cursor move")
+        moves = tuple(NAV_MOVES[t.value.lower()] for t in rest)
+        return A.Navigate(reg, moves, pos=self._p(children[0]))
+
+    def op(self, children):
+        reg, rest = self._target(children)
+        tok = rest[0]
+        name = OP_NAMES.get(tok.value, tok.value.lower())
+        self._stack_only(reg, children[0], name)
+        return A.Op(reg, name, pos=self._p(children[0]))
+
+    def store(self, children):
+        dest, _arrow, source = children
+        return A.Store(dest, source, pos=dest.pos)
+
+    # -- editor ---------------------------------------------------------------
+    def new(self, children):
+        kw, w = children
+        return A.New(w, pos=self._p(kw))
+
+    def word(self, children):
+        (tok,) = children
+        if tok.type == "PARAM":
+            return self._param(tok)
+        parts = self._name_parts(tok)
+        if len(parts) > 1:
+            raise self._err("a new node's name cannot contain '.'", tok,
+                            "set D: to the parent first, then: new NAME")
+        return parts[0]
+
+    def affix(self, children):
+        return A.Affix(children[0].value.lower(), pos=self._p(children[0]))
+
+    def kill(self, children):
+        return A.Kill(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def copy(self, children):
+        return A.Copy(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def merge(self, children):
+        return A.Merge(pos=self._p(children[0]))
+
+    def free(self, children):
+        return A.Free(pos=self._p(children[0]))
+
+    def joy(self, children):
+        return A.Joy(pos=self._p(children[0]))
+
+    def scene(self, children):
+        return A.Scene(pos=self._p(children[0]))
+
+    # -- input/output ---------------------------------------------------------
+    def path(self, children):
+        (tok,) = children
+        return tok.value[1:-1] if tok.type == "STRING" else tok.value
+
+    def save(self, children):
+        return A.Save(children[1], pos=self._p(children[0]))
+
+    def load(self, children):
+        return A.Load(children[1], pos=self._p(children[0]))
+
+    def al(self, children):
+        return A.Al(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def use(self, children):
+        return A.Use(children[1], pos=self._p(children[0]))
+
+    def edit(self, children):
+        return A.Edit(children[1], pos=self._p(children[0]))
+
+    def print(self, children):
+        return A.Print(children[1], pos=self._p(children[0]))
+
+    def show(self, children):
+        return A.Show(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def set(self, children):
+        kw, name_tok, value = children
+        setting = name_tok.value.lower()
+        if setting not in SETTINGS:
+            raise self._err(f"there is no setting {name_tok.value!r}", name_tok,
+                            "settings are: units, noise, seed")
+        if setting == "units":
+            if not (value.type == "NAME" and value.value.lower() in A.UNITS):
+                raise self._err("set units takes inches, cm, mm or m", value)
+            value = value.value.lower()
+        elif value.type == "NUMBER":
+            value = A.Number(float(value.value), self._p(value))
+        elif value.type == "PARAM":
+            value = self._param(value)
+        else:
+            raise self._err(f"set {setting} takes a number", value)
+        return A.Set(setting, value, pos=self._p(kw))
+
+    def setting(self, children):
+        return children[0]
+
+    def hand(self, children):
+        kw, action_tok, args = children
+        action = action_tok.value.lower()
+        pos = self._p(kw)
+        if action == "touch":
+            if not args or not isinstance(args[0], (Token, A.Param)):
+                raise self._err("hand touch takes a scene frame, then optionally v x y z",
+                                action_tok, "for example: hand touch bracket::bore")
+            first = args[0]
+            if isinstance(first, Token) and "." in first.value:
+                raise self._err("scene frames are written with '::' (bracket::bore)", first)
+            frame = first if isinstance(first, A.Param) else first.value.lower()
+            rest = args[1:]
+            if len(rest) > 1 or (rest and not isinstance(rest[0], A.VectorLit)):
+                raise self._err("hand touch takes a scene frame, then optionally v x y z",
+                                action_tok)
+            return A.HandTouch(frame, rest[0] if rest else None, pos=pos)
+        if action == "joints":
+            vals = tuple(args)
+            if len(vals) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in vals):
+                raise self._err(f"hand joints takes six numbers (θ1 θ2 d3 θ4 θ5 θ6), "
+                                f"got {len(vals)} values", action_tok)
+            return A.HandJoints(vals, pos=pos)
+        if action == "bend":
+            if len(args) != 1 or not isinstance(args[0], A.VectorLit):
+                raise self._err("hand bend takes a vector: hand bend v x y z", action_tok)
+            return A.HandBend(args[0], pos=pos)
+        raise self._err(f"there is no hand action {action_tok.value!r}", action_tok,
+                        "hand actions are: touch, joints, bend")
+
+    def hand_args(self, children):
+        return list(children)
+
+    def call(self, children):
+        name_tok, *args = children
+        if "." in name_tok.value:
+            raise self._err(f"{name_tok.value.upper()} is not a command or macro "
+                            "(to store into a node, write: name←value)", name_tok)
+        if name_tok.value.lower() in RESERVED:
+            raise self._err(f"{name_tok.value} cannot stand alone here", name_tok)
+        return A.MacroCall(name_tok.value.upper(), tuple(args), pos=self._p(name_tok))
+
+    def arg(self, children):
+        (tok,) = children
+        p = self._p(tok)
+        if tok.type == "NUMBER":
+            return A.Number(float(tok.value), p)
+        if tok.type == "PARAM":
+            return A.Param(tok.value[1:].upper(), p)
+        if tok.type == "STRING":
+            return A.Word(tok.value[1:-1], p)
+        return A.Name(self._name_parts(tok), p)
+
+    # -- operands -------------------------------------------------------------
+    def number(self, children):
+        (tok,) = children
+        return A.Number(float(tok.value), self._p(tok))
+
+    def param(self, children):
+        return self._param(children[0])
+
+    def name(self, children):
+        (tok,) = children
+        return A.Name(self._name_parts(tok), self._p(tok))
+
+    def register(self, children):
+        tok = children[0]
+        return A.Register(self._reg(tok), len(children) > 1, self._p(tok))
+
+    def rel(self, children):
+        return A.RelLoc(children[1], pos=self._p(children[0]))
+
+    def abs(self, children):
+        return A.AbsLoc(children[1], pos=self._p(children[0]))
+
+    def vector(self, children):
+        return A.VectorLit(*children[1:], pos=self._p(children[0]))
+
+    def trans(self, children):
+        return A.TransLit(*children[1:], pos=self._p(children[0]))
+
+
+_BUILD = _Build()
+
+
+def _expected_words(expected) -> str:
+    words = []
+    for t in sorted(expected):
+        w = TOKEN_WORDS.get(t)
+        if w is None:
+            w = t.lower() if t.isupper() and not t.startswith("_") and not t.startswith("__") else None
+            if t.startswith("__ANON") or w is None:
+                continue
+        if w not in words:
+            words.append(w)
+    if not words:
+        return ""
+    if len(words) > 8:
+        words = words[:8] + ["…"]
+    return ", ".join(words)
+
+
+def _describe(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of input"
+    if tok.type == "_NL":
+        return "end of line"
+    return repr(tok.value)
+
+
+def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
+    line = getattr(e, "line", 0) or 0
+    col = getattr(e, "column", 0) or 0
+    if isinstance(e, UnexpectedCharacters):
+        ch = source.text[e.pos_in_stream] if e.pos_in_stream < len(source.text) else ""
+        if ch == "{":
+            return PtrSyntaxError("this { comment is never closed", Pos(source, line, col),
+                                  hint="close it with }")
+        exp = _expected_words(e.allowed or ())
+        msg = f"unexpected character {ch!r}"
+        return PtrSyntaxError(msg + (f"; expected {exp}" if exp else ""), Pos(source, line, col))
+    if isinstance(e, UnexpectedToken):
+        tok = e.token
+        if tok.type == "$END":
+            line, col = _end_pos(source)
+        exp = _expected_words(e.expected or ())
+        hint = ""
+        if tok.type == "NAME" and tok.value.lower() in RESERVED:
+            hint = f"{tok.value} is a command word"
+        if tok.type in ("NUMBER",) and "ARROW" in (e.expected or ()):
+            hint = "a value is pushed with ← (a:←3.14); a leading '-' is part of the number"
+        msg = f"unexpected {_describe(tok)}" + (f"; expected {exp}" if exp else "")
+        return PtrSyntaxError(msg, Pos(source, line, col), hint=hint)
+    if isinstance(e, UnexpectedEOF):
+        line, col = _end_pos(source)
+        return PtrSyntaxError("unexpected end of input", Pos(source, line, col))
+    return PtrSyntaxError(str(e).splitlines()[0], Pos(source, line, col))
+
+
+def _end_pos(source: Source) -> tuple[int, int]:
+    lines = source.text.splitlines() or [""]
+    return len(lines), len(lines[-1]) + 1
+
+
+def parse(text: str, name: str = "<input>") -> A.Program:
+    """Parse PTR text.  Raises :class:`PtrSyntaxError` (never a Lark error)."""
+    source = Source(name, text)
+    parser = _parser()
+    _comments.clear()
+    _BUILD.src = source
+    try:
+        program = parser.parse(text)
+    except UnexpectedInput as e:
+        raise _translate(e, source) from None
+    except VisitError as e:  # pragma: no cover - the inline transformer raises directly
+        if isinstance(e.orig_exc, PtrError):
+            raise e.orig_exc from None
+        raise
+    finally:
+        toks = list(_comments)
+        _comments.clear()
+    if not isinstance(program, A.Program):  # an empty text
+        program = A.Program((), source)
+    return A.Program(program.statements, source, _BUILD.comments(toks))
+
+
+def parse_source(source: Source) -> A.Program:
+    return parse(source.text, source.name)
