@@ -253,7 +253,17 @@ class Trans:
         return _canon_angle(w), theta + 0.0, _canon_angle(phi)
 
     def typeout(self, digits: int | None = None) -> str:
+        """``T w θ φ x y z``.  With ``digits``, rounded for display; without, the
+        shortest angles that rebuild the same rotation (to 1e-15) and the exact
+        displacement, so the text reads back to the same value."""
         w, th, ph = self.angles()
+        if digits is None:
+            for d in range(0, 17):
+                cand = (round(w, d), round(th, d), round(ph, d))
+                R = rot_z(cand[0]) @ rot_y(cand[1]) @ rot_z(cand[2])
+                if float(np.max(np.abs(R - self.R))) <= 1e-15:
+                    w, th, ph = cand
+                    break
         nums = (w, th, ph, *self.p)
         return "T " + " ".join(fmt_number(c, digits) for c in nums)
 

@@ -1,2 +1,200 @@
-def main(argv=None):
-    raise SystemExit("ptr: not built yet")
+"""The ``ptr`` command.
+
+    ptr                       the interactive interpreter (same as ``ptr repl``)
+    ptr run FILE.ptr|-        run a session script against the Drake arm
+    ptr check FILE…           parse, expand and check scripts (no Drake)
+    ptr fmt FILE…             print scripts in canonical form (no Drake)
+    ptr al MODEL              compile a saved model (.json) or AL file to AL (no Drake)
+
+Drake is imported only by the commands that need the arm (run, repl).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+VERSION = "0.1.0"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ptr",
+        description="The pointing system (Grossman & Taylor, Stanford AIM-274): build AL world "
+                    "models by pointing at parts with a simulated Stanford arm.",
+        epilog="Run 'ptr COMMAND --help' for a command's options. Docs: docs/ in the repository.")
+    p.add_argument("--version", action="version", version=f"ptr {VERSION}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    def arm_opts(q):
+        q.add_argument("--scene", metavar="FILE", help="load this scene instead of the default workstation")
+        q.add_argument("--no-arm", action="store_true",
+                       help="run without the arm (no Drake): editor and arithmetic only")
+        q.add_argument("-I", "--lib", action="append", default=[], metavar="DIR",
+                       help="another folder to search for 'use' libraries")
+
+    r = sub.add_parser("run", help="run a session script",
+                       description="Run a .ptr session script. Stops at the first error "
+                                   "(exit status 1) unless --keep-going.")
+    r.add_argument("file", help="the script, or - for standard input")
+    r.add_argument("--keep-going", action="store_true", help="report an error and go on")
+    r.add_argument("--al", metavar="OUT.al", help="write the final tree's AL declarations here")
+    r.add_argument("--save", metavar="OUT.json", help="save the final tree (the whole model) here")
+    arm_opts(r)
+
+    c = sub.add_parser("check", help="check scripts without running them",
+                       description="Parse, expand macros and check scripts (stack types, "
+                                   "arity, names of macros …) without Drake.")
+    c.add_argument("files", nargs="+", metavar="FILE")
+
+    f = sub.add_parser("fmt", help="print scripts in canonical form")
+    g = f.add_mutually_exclusive_group()
+    g.add_argument("--ascii", action="store_true", help="ASCII spellings (<- ^ /\\ \\/)")
+    g.add_argument("--unicode", action="store_true", help="Unicode spellings (← ↑ ∧ ∨), the default")
+    f.add_argument("--check", action="store_true", help="print nothing; list files that would change")
+    f.add_argument("files", nargs="+", metavar="FILE")
+
+    a = sub.add_parser("al", help="compile a saved model or AL file to AL declarations")
+    a.add_argument("model", help="MODEL.json (from save) or MODEL.al")
+    a.add_argument("-o", "--output", metavar="OUT.al", help="write here instead of standard output")
+    a.add_argument("--units", choices=["inches", "cm", "mm", "m"],
+                   help="length unit of the output (default: the model's)")
+    a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
+
+    i = sub.add_parser("repl", help="the interactive interpreter (the default)")
+    i.add_argument("--resume", metavar="JOURNAL", help="replay a journal, then carry on")
+    i.add_argument("--journal", metavar="FILE", help="where to write the journal")
+    arm_opts(i)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    cmd = args.command or "repl"
+    try:
+        if cmd == "check":
+            from pointing.lang.tools import cmd_check
+            return cmd_check(args.files, stdout=sys.stdout, stderr=sys.stderr)
+        if cmd == "fmt":
+            from pointing.lang.tools import cmd_fmt
+            return cmd_fmt(args.files, ascii=args.ascii, unicode=args.unicode, check=args.check,
+                           stdout=sys.stdout, stderr=sys.stderr)
+        if cmd == "al":
+            return _cmd_al(args)
+        if cmd == "run":
+            return _cmd_run(args)
+        if cmd == "repl" or cmd is None:
+            from pointing.runtime.repl import main as repl_main
+            return repl_main(args)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    return 2
+
+
+def _cmd_al(args) -> int:
+    from pointing.lang import model_io
+    from pointing.lang.al import compile_al
+    from pointing.lang.errors import PtrError
+    path = Path(args.model)
+    try:
+        if path.suffix.lower() == ".al":
+            from pointing.lang.al_reader import read_al
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as e:
+                print(f"ptr al: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
+                return 2
+            units = args.units or "inches"
+            world = read_al(text, str(path), units=units)
+            root = world.root
+        else:
+            world, root, units = model_io.load(path)
+            if args.units and args.units != units:
+                f = model_io.UNIT_METRES[units] / model_io.UNIT_METRES[args.units]
+                for n, _ in world.walk(world.root):
+                    n.xf = n.xf.scaled(f)
+                units = args.units
+        out = compile_al(world, root, units=units, include_system=args.system)
+    except model_io.ModelFileError as e:
+        print(f"ptr al: error: {e}", file=sys.stderr)
+        return 1
+    except PtrError as e:
+        print(e.render(), file=sys.stderr)
+        return 1
+    if args.output:
+        try:
+            model_io.write_atomic(args.output, out)
+        except OSError as e:
+            print(f"ptr al: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+            return 2
+    else:
+        sys.stdout.write(out)
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from pointing.lang.errors import PtrError
+    if args.file == "-":
+        text, name, base = sys.stdin.read(), "<stdin>", Path.cwd()
+    else:
+        path = Path(args.file)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            print(f"ptr run: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
+            return 2
+        name, base = str(path), path.resolve().parent
+    from pointing.runtime.session import Session
+
+    def out(text: str) -> None:
+        print(text, flush=True)
+
+    def warn(e: PtrError) -> None:
+        print(e.render(), file=sys.stderr, flush=True)
+
+    def on_error(e: PtrError) -> None:
+        print(e.render(), file=sys.stderr, flush=True)
+
+    try:
+        session = Session(arm=None if args.no_arm else "default", scene=args.scene, out=out,
+                          warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base)
+    except PtrError as e:
+        print(e.render(), file=sys.stderr)
+        return 2
+    except Exception as e:
+        if type(e).__name__ == "ArmError":
+            print(f"ptr run: cannot load the scene: {e}", file=sys.stderr)
+            return 2
+        raise
+    errors = session.run_text(text, name, keep_going=args.keep_going, on_error=on_error)
+    leftover = len(session.queue)
+    if leftover:
+        print(f"{name}: warning: {leftover} hand action(s) queued but never carried out "
+              "(no free or joy after them)", file=sys.stderr)
+    from pointing.lang import ast as A
+    if args.al:
+        try:
+            session.run(A.Assign("N", A.Name(("WORLD",))))
+            session.run(A.Al(args.al))
+        except PtrError as e:
+            print(e.render(), file=sys.stderr)
+            return 1
+    if args.save:
+        try:
+            session.run(A.Assign("N", A.Name(("WORLD",))))
+            session.run(A.Save(args.save))
+        except PtrError as e:
+            print(e.render(), file=sys.stderr)
+            return 1
+    if errors:
+        if args.keep_going:
+            print(f"{name}: {errors} error{'s' if errors != 1 else ''}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,709 @@
+"""The interpreter: one session of the pointing system.
+
+A :class:`Session` holds the world tree, the cursors, the operand stacks, the
+register defaults, the settings, the macro table and the manipulator.  It
+runs one top-level statement at a time (:meth:`Session.run`): macros are
+expanded, and the resulting primitive statements run inside one transaction.
+If any of them fails, the tree, cursors, stacks, defaults, settings and
+queued operator actions are put back exactly as they were before the
+statement, and the error (with its position and macro call sites) is raised.
+The arm cannot be put back (it moved physically); ARM always shows where it
+really is.
+
+Lengths in the tree and on the stacks are in the session's unit
+(``set units``, default inches); the arm works in metres.
+"""
+from __future__ import annotations
+
+import io
+import math
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from pointing.lang import ast as A
+from pointing.lang import model_io
+from pointing.lang.errors import NOWHERE, PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
+from pointing.lang.macros import Expander, builtin_table
+from pointing.lang.parser import parse
+from pointing.lang.registers import START, Defaults, resolve
+from pointing.lang.tree import (HOW_BY_NAME, INDEPENDENT, NONRIGID, RIGID, SYSTEM, SYSTEM_NAMES, Node,
+                                World, initial_world)
+from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
+                                  construct, type_name, unary)
+
+UNIT_METRES = model_io.UNIT_METRES
+CURSOR_DEPTH = 4
+STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
+
+
+class NoArm:
+    """Stands in for the manipulator when a session runs without one."""
+
+    def __getattr__(self, name):
+        raise PtrRuntimeError("this session has no arm (it was started with --no-arm)",
+                              hint="run without --no-arm to use the Drake Stanford arm")
+
+
+@dataclass
+class HandAction:
+    """An operator action queued by ``hand touch`` / ``hand joints``, done at the next free/joy."""
+    kind: str                    # 'touch' | 'joints'
+    pos: object
+    frame: str = ""
+    offset_m: np.ndarray | None = None   # touch offset in the frame, metres
+    q: np.ndarray | None = None          # joints, SI
+    text: str = ""                        # the statement, for the journal
+
+
+@dataclass
+class _Snapshot:
+    cursors: dict
+    stacks: dict
+    defaults: Defaults
+    units: str
+    noise_m: float
+    seed: int
+    rng_state: dict
+    queue: list
+    dirty: bool
+
+
+class Session:
+    """One session: run statements, keep state, talk to the arm."""
+
+    def __init__(self, *, arm="default", scene: str | None = None,
+                 out: Callable[[str], None] | None = None,
+                 warn: Callable[[PtrError], None] | None = None,
+                 interactive: bool = False, search_path=(), base_dir: Path | None = None):
+        self.out = out or (lambda text: print(text))
+        self.warn = warn or (lambda e: print(e.render(), file=sys.stderr))
+        self.interactive = interactive
+        self.base_dir = base_dir
+        if arm == "default":
+            from pointing.runtime.arm import Workcell  # Drake is imported only here
+            arm = Workcell(scene)
+        self.arm = arm if arm is not None else NoArm()
+        self.has_arm = arm is not None
+        self.units = "inches"
+        self.noise_m = 0.0
+        self.seed = 0
+        self.rng = np.random.default_rng(0)
+        self.queue: list[HandAction] = []
+        self.table = builtin_table()
+        self.expander = Expander(self.table, search_path, warn=self._warn)
+        self.defaults: Defaults = START
+        self.dirty = False           # changes since the last save/al
+        self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
+        self.edit_hook: Callable[["Session", A.Edit], None] | None = None
+        self.after_motion: Callable[[], None] | None = None
+        self.world = initial_world(self._fiducial_xf(), self._arm_xf(), self._pointer_xf())
+        w = self.world
+        self.node_arm = w.find(["ARM"], w.root)
+        self.node_pointer = w.find(["POINTER"], w.root)
+        self.node_fiducial = w.find(["FIDUCIAL"], w.root)
+        self.cursors: dict[str, list[Node]] = {c: [w.root] for c in A.CURSORS}
+        self.cursors["M"] = [self.node_arm]
+        self.cursors["K"] = []
+        self.stacks: dict[str, list[Value]] = {s: [] for s in A.STACKS}
+
+    # -- units and the arm ----------------------------------------------------
+    @property
+    def metres(self) -> float:
+        """Metres per session length unit."""
+        return UNIT_METRES[self.units]
+
+    def _to_trans(self, M) -> Trans:
+        t = Trans.from_matrix(M)
+        return t.scaled(1.0 / self.metres)
+
+    def _to_matrix(self, t: Trans) -> np.ndarray:
+        return t.scaled(self.metres).matrix()
+
+    def _fiducial_xf(self) -> Trans:
+        if not self.has_arm:
+            return IDENTITY
+        return self._to_trans(self.arm.frame_pose("fiducial"))
+
+    def _arm_xf(self) -> Trans:
+        if not self.has_arm:
+            return IDENTITY
+        return self._to_trans(self.arm.arm_pose())
+
+    def _pointer_xf(self) -> Trans:
+        if not self.has_arm:
+            return IDENTITY
+        return Trans.translation(np.asarray(self.arm.nominal_tip_offset, float) / self.metres)
+
+    def sync_arm(self) -> None:
+        """ARM's XF is the manipulator's current location."""
+        if self.has_arm:
+            self.world.force_xf(self.node_arm, self._arm_xf())
+
+    # -- running --------------------------------------------------------------
+    def _warn(self, e: PtrError) -> None:
+        self.warn(e)
+
+    def run_text(self, text: str, name: str = "<input>", *, keep_going: bool = False,
+                 on_error: Callable[[PtrError], None] | None = None,
+                 on_statement: Callable[[object], None] | None = None) -> int:
+        """Run every statement of a text; returns the number of errors.
+
+        Stops at the first error unless ``keep_going``.  A syntax error stops the
+        whole text (nothing of it runs)."""
+        on_error = on_error or (lambda e: print(e.render(), file=sys.stderr))
+        try:
+            program = parse(text, name)
+        except PtrError as e:
+            on_error(e)
+            return 1
+        base = Path(name).resolve().parent if name not in ("<input>", "<stdin>", "-") else self.base_dir
+        errors = 0
+        for stmt in program.statements:
+            try:
+                self.run(stmt, base_dir=base)
+                if on_statement is not None:
+                    on_statement(stmt)
+            except PtrError as e:
+                errors += 1
+                on_error(e)
+                if not keep_going:
+                    break
+        return errors
+
+    def run(self, stmt, base_dir: Path | None = None) -> None:
+        """Run one top-level statement, all-or-nothing."""
+        base_dir = base_dir if base_dir is not None else self.base_dir
+        snap = self._snapshot()
+        self.world.begin()
+        try:
+            self.sync_arm()
+            for prim in self.expander.expand(stmt, base_dir):
+                try:
+                    self._exec(prim)
+                except PtrError as e:
+                    raise e.at(prim.pos, prim.via)
+                except ValueError_ as e:
+                    raise PtrTypeError(str(e), prim.pos, via=prim.via) from None
+            self.sync_arm()
+        except BaseException:
+            self.world.rollback()
+            self._restore(snap)
+            self.sync_arm()
+            raise
+        else:
+            self.world.commit()
+
+    def _snapshot(self) -> _Snapshot:
+        return _Snapshot({k: list(v) for k, v in self.cursors.items()},
+                         {k: list(v) for k, v in self.stacks.items()},
+                         self.defaults, self.units, self.noise_m, self.seed,
+                         self.rng.bit_generator.state, list(self.queue), self.dirty)
+
+    def _restore(self, s: _Snapshot) -> None:
+        self.cursors, self.stacks = s.cursors, s.stacks
+        self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
+        self.rng.bit_generator.state = s.rng_state
+        self.queue, self.dirty = s.queue, s.dirty
+
+    # -- dispatch -------------------------------------------------------------
+    def _exec(self, st) -> None:
+        method = getattr(self, "_x_" + type(st).__name__, None)
+        if method is None:  # pragma: no cover - every primitive has a method
+            raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
+        method(st)
+
+    # -- registers ------------------------------------------------------------
+    def _target(self, st) -> str:
+        reg, self.defaults = resolve(st, self.defaults)
+        return reg
+
+    def cursor(self, c: str) -> Node:
+        stack = self.cursors[c]
+        if not stack:
+            raise PtrRuntimeError(f"{c}: is empty" + (" (nothing has been killed)" if c == "K" else ""))
+        return stack[-1]
+
+    def _push_cursor(self, c: str, node: Node) -> None:
+        stack = self.cursors[c]
+        stack.append(node)
+        if len(stack) > CURSOR_DEPTH:
+            del stack[0]  # for K: a killed structure that falls out is gone for good
+
+    def push(self, s: str, v: Value) -> None:
+        stack = self.stacks[s]
+        stack.append(v)
+        if len(stack) > STACK_DEPTH[s]:
+            del stack[0]
+
+    def pop(self, s: str) -> Value:
+        stack = self.stacks[s]
+        if not stack:
+            raise PtrRuntimeError(f"{s}: is empty")
+        v = stack.pop()
+        if s != "O":
+            self.push("O", v)
+        return v
+
+    def _need(self, s: str, n: int, what: str) -> None:
+        have = len(self.stacks[s])
+        if have < n:
+            raise PtrRuntimeError(f"{what} needs {n} value{'s' if n > 1 else ''} on {s}:, "
+                                  f"which has {have}")
+
+    # -- node specs -----------------------------------------------------------
+    def node(self, spec) -> Node:
+        if isinstance(spec, A.Name):
+            try:
+                return self.world.find(spec.parts, self.cursor("P"))
+            except PtrError as e:
+                raise e.at(spec.pos)
+        if isinstance(spec, A.Register):
+            if spec.reg not in A.CURSORS:
+                raise PtrTypeError(f"{spec.reg}: is a stack; a node is named, or given by a cursor",
+                                   spec.pos)
+            if spec.reg == "K":
+                raise PtrRuntimeError("K: holds killed structures; restore one with k:↑ first",
+                                      spec.pos)
+            return self.cursor(spec.reg)
+        raise PtrRuntimeError(f"a ${getattr(spec, 'name', '?')} parameter outside a macro", spec.pos)
+
+    # -- values ---------------------------------------------------------------
+    def _atom(self, a) -> float:
+        if isinstance(a, A.Number):
+            return a.value
+        raise PtrRuntimeError(f"${a.name} is a macro parameter, outside a macro", a.pos)
+
+    def value(self, src) -> Value:
+        """Evaluate an operand (popping where it says ↑)."""
+        if isinstance(src, A.Number):
+            return Scalar(src.value)
+        if isinstance(src, A.VectorLit):
+            return Vector(self._atom(src.x), self._atom(src.y), self._atom(src.z))
+        if isinstance(src, A.TransLit):
+            return Trans.from_angles(*(self._atom(a) for a in src.atoms))
+        if isinstance(src, A.Register):
+            if src.reg in A.STACKS:
+                if src.pop:
+                    return self.pop(src.reg)
+                if not self.stacks[src.reg]:
+                    raise PtrRuntimeError(f"{src.reg}: is empty", src.pos)
+                return self.stacks[src.reg][-1]
+            node = self.node(src)
+            if src.pop:
+                self._pop_cursor(src.reg, src.pos)
+            return self.world.abs_loc(node)
+        if isinstance(src, A.Name):
+            return self.world.abs_loc(self.node(src))
+        if isinstance(src, A.RelLoc):
+            return self.node(src.spec).xf
+        if isinstance(src, A.AbsLoc):
+            return self.world.abs_loc(self.node(src.spec))
+        raise PtrRuntimeError(f"${src.name} is a macro parameter, outside a macro", src.pos)
+
+    # -- statements: registers ------------------------------------------------
+    def _x_Assign(self, st: A.Assign) -> None:
+        reg = self._target(st)
+        src = st.source
+        if reg in A.CURSORS:
+            if reg == "K":
+                raise PtrRuntimeError("K: is set by kill, not by assignment",
+                                      hint="k:↑ restores the structure killed last")
+            if isinstance(src, A.Name):
+                node = self.node(src)
+            elif isinstance(src, A.Register) and src.reg in A.CURSORS:
+                node = self.node(src)
+                if src.pop:
+                    self._pop_cursor(src.reg, src.pos)
+            else:
+                what = {A.Number: "a number", A.VectorLit: "a vector", A.TransLit: "a trans",
+                        A.RelLoc: "a location (@…)", A.AbsLoc: "a location (|…)"}.get(type(src), "a value")
+                if isinstance(src, A.Register):
+                    what = f"the stack {src.reg}:"
+                raise PtrTypeError(f"{reg}: is a cursor and holds a node, not {what}",
+                                   getattr(src, "pos", st.pos),
+                                   hint=f"push values onto a stack: a:←…; set a cursor to a node: {reg.lower()}:←bracket")
+            self._push_cursor(reg, node)
+            return
+        if reg == "O":
+            raise PtrRuntimeError("O: only receives the values popped off A: and B:",
+                                  hint="fetch from it with a:←o:↑")
+        self.push(reg, self.value(src))
+
+    def _pop_cursor(self, c: str, pos=NOWHERE) -> Node:
+        stack = self.cursors[c]
+        if c == "K":
+            if not stack:
+                raise PtrRuntimeError("K: is empty: nothing has been killed", pos)
+            node = stack.pop()
+            note = self.world.unkill(node)
+            if note:
+                self.out(note)
+            self.dirty = True
+            return node
+        if len(stack) <= 1:
+            raise PtrRuntimeError(f"{c}: has no earlier value to go back to", pos)
+        return stack.pop()
+
+    def _x_Pop(self, st: A.Pop) -> None:
+        reg = self._target(st)
+        if reg in A.CURSORS:
+            self._pop_cursor(reg)
+        else:
+            self.pop(reg)
+
+    def _x_Exchange(self, st: A.Exchange) -> None:
+        reg = self._target(st)
+        self._need(reg, 2, "↔")
+        s = self.stacks[reg]
+        s[-1], s[-2] = s[-2], s[-1]
+
+    def _x_Navigate(self, st: A.Navigate) -> None:
+        reg = self._target(st)
+        if reg == "K":
+            raise PtrRuntimeError("K: holds killed structures and cannot be moved")
+        node = self.cursor(reg)
+        for move in st.moves:
+            nxt = {"dad": node.dad, "son": node.son, "ybro": node.ybro, "ebro": node.ebro}[move]
+            if nxt is None:
+                what = {"dad": "has no father (it is the root)", "son": "has no subparts",
+                        "ybro": "has no younger brother", "ebro": "has no elder brother"}[move]
+                raise PtrRuntimeError(f"{reg}: cannot move: {node.pname} {what}")
+            node = nxt
+        self.cursors[reg][-1] = node
+
+    def _x_Op(self, st: A.Op) -> None:
+        reg = self._target(st)
+        op = st.op
+        if op in A.MOTION_OPS:
+            self._motion(reg, op)
+            return
+        if op == "construct":
+            self._need(reg, 3, "construct")
+            s = self.stacks[reg]
+            result = construct(s[-3], s[-2], s[-1])
+            for _ in range(3):
+                self.pop(reg)
+        elif op in A.BINARY_OPS:
+            self._need(reg, 2, op)
+            s = self.stacks[reg]
+            result = binary(op, s[-2], s[-1])
+            self.pop(reg)
+            self.pop(reg)
+        else:
+            self._need(reg, 1, op)
+            result = unary(op, self.stacks[reg][-1])
+            self.pop(reg)
+        self.push(reg, result)
+
+    def _x_Store(self, st: A.Store) -> None:
+        dest = st.dest
+        if isinstance(dest, A.Param):
+            raise PtrRuntimeError(f"${dest.name} is a macro parameter, outside a macro", dest.pos)
+        spec = dest if isinstance(dest, A.Name) else dest.spec
+        node = self.node(spec)
+        v = self.value(st.source)
+        if not isinstance(v, Trans):
+            raise PtrTypeError(f"a location is a trans; this value is a {type_name(v)}",
+                               getattr(st.source, "pos", st.pos),
+                               hint="make a trans from a vector with vtrans, or from three points with construct")
+        if isinstance(dest, A.RelLoc):
+            self.world.set_xf(node, v)
+        else:
+            self.world.set_abs(node, v)
+        self.dirty = True
+
+    # -- statements: the affixment editor -------------------------------------
+    def _x_New(self, st: A.New) -> None:
+        if isinstance(st.name, A.Param):
+            raise PtrRuntimeError(f"${st.name.name} is a macro parameter, outside a macro")
+        name = st.name.upper()
+        if name in SYSTEM_NAMES:
+            raise PtrNameError(f"{name} is the name of one of the system's own nodes",
+                               hint="choose another name")
+        node = self.world.add(name, self.world.root, INDEPENDENT, IDENTITY)
+        self._push_cursor("N", node)
+        self.dirty = True
+
+    def _x_Affix(self, st: A.Affix) -> None:
+        node, dad = self.cursor("N"), self.cursor("D")
+        self.world.affix(node, dad, HOW_BY_NAME[st.how])
+        self.dirty = True
+
+    def _x_Kill(self, st: A.Kill) -> None:
+        node = self.node(st.spec) if st.spec is not None else self.cursor("N")
+        parent = node.dad
+        self.world.kill(node)
+        self._push_cursor("K", node)
+        for c, stack in self.cursors.items():
+            if c == "K":
+                continue
+            for i, n in enumerate(stack):
+                if not n.alive:
+                    up = n
+                    while up is not None and not up.alive:
+                        up = up.restore[0] if up.restore else up.dad
+                    stack[i] = up or self.world.root
+        self.dirty = True
+
+    def _x_Copy(self, st: A.Copy) -> None:
+        node = self.node(st.spec) if st.spec is not None else self.cursor("N")
+        for n, _ in self.world.walk(node):
+            if n.flags & SYSTEM:
+                raise PtrRuntimeError(f"cannot copy {node.pname}: it holds {n.pname}, one of the "
+                                      "system's own nodes")
+        self._push_cursor("N", self.world.copy(node))
+        self.dirty = True
+
+    def _x_Merge(self, st: A.Merge) -> None:
+        self.world.merge(self.cursor("N"), self.cursor("D"))
+        self.dirty = True
+
+    # -- statements: the manipulator ------------------------------------------
+    def carried(self, node: Node) -> Trans:
+        """abs(ARM)⁻¹·abs(node) if the arm carries ``node``; else an error."""
+        n = node
+        while n is not self.node_arm:
+            if n.how == INDEPENDENT or n.dad is None:
+                raise PtrRuntimeError(
+                    f"M: is {self.world.path(node)}, which the arm does not carry",
+                    hint="M: must be ARM, POINTER, or a part affixed (rigidly or nonrigidly) to them")
+            n = n.dad
+        return self.world.abs_loc(self.node_arm).inverse() * self.world.abs_loc(node)
+
+    def _motion(self, reg: str, op: str) -> None:
+        self._need(reg, 1, op)
+        s0 = self.stacks[reg][-1]
+        m = self.cursor("M")
+        r = self.cursor("R")
+        rel = self.carried(m)
+        abs_r = self.world.abs_loc(r)
+        abs_m = self.world.abs_loc(m)
+        if op == "amove":
+            if not isinstance(s0, Trans):
+                raise PtrTypeError(f"amove needs a trans on top of {reg}:, not a {type_name(s0)}")
+            target_m = abs_r * s0
+        else:
+            if isinstance(s0, Vector):
+                target_m = Trans(abs_m.R, abs_m.p + abs_r.R @ s0.v)
+            elif isinstance(s0, Trans):
+                target_m = abs_r * s0 * abs_r.inverse() * abs_m
+            else:
+                raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
+        target_arm = target_m * rel.inverse()
+        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm)))
+        self.sync_arm()
+        if self.after_motion:
+            self.after_motion()
+
+    @staticmethod
+    def _arm_call(fn):
+        """Call the arm; its ArmError (a plain message) becomes a PtrRuntimeError."""
+        try:
+            return fn()
+        except Exception as e:
+            if type(e).__name__ == "ArmError":
+                raise PtrRuntimeError(str(e)) from None
+            raise
+
+    def _x_Free(self, st) -> None:
+        if not self.queue:
+            if self.interactive and self.jog_hook is not None:
+                self.jog_hook(self, st)
+                self.sync_arm()
+                return
+            word = type(st).__name__.lower()
+            raise PtrRuntimeError(
+                f"{word}: the operator has nothing to do (no hand action is queued)",
+                hint="in a script, say what the person does first: hand touch FRAME, or "
+                     "hand joints j1 … j6")
+        action = self.queue.pop(0)
+        if action.kind == "touch":
+            frame = self._arm_call(lambda: self.arm.frame_pose(action.frame))
+            point = frame[:3, :3] @ action.offset_m + frame[:3, 3]
+            q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
+        else:
+            q = action.q
+        self._arm_call(lambda: self.arm.move_to_q(q))
+        self.sync_arm()
+        if self.after_motion:
+            self.after_motion()
+
+    _x_Joy = _x_Free
+
+    def _x_HandTouch(self, st: A.HandTouch) -> None:
+        if isinstance(st.frame, A.Param):
+            raise PtrRuntimeError(f"${st.frame.name} is a macro parameter, outside a macro")
+        self._arm_call(lambda: self.arm.frame_pose(st.frame))   # unknown frames fail now
+        off = np.zeros(3)
+        if st.offset is not None:
+            off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
+        self.queue.append(HandAction("touch", st.pos, frame=st.frame, offset_m=off))
+
+    def joints_si(self, values) -> np.ndarray:
+        """θ1 θ2 d3 θ4 θ5 θ6 in degrees and length units → radians and metres."""
+        q = np.array([math.radians(v) for v in values], float)
+        q[2] = values[2] * self.metres
+        return q
+
+    def joints_user(self, q) -> list[float]:
+        out = [math.degrees(v) for v in q]
+        out[2] = float(q[2]) / self.metres
+        return out
+
+    def _x_HandJoints(self, st: A.HandJoints) -> None:
+        q = self.joints_si([self._atom(a) for a in st.values])
+        lo, hi = self.arm.joint_limits
+        lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
+        for i in range(6):
+            if not (lo[i] - 1e-12 <= q[i] <= hi[i] + 1e-12):
+                unit = self.units if i == 2 else "degrees"
+                raise PtrRuntimeError(
+                    f"joint {i + 1} value {st.values[i].value:g} is outside its range "
+                    f"{lo_u[i]:g} … {hi_u[i]:g} {unit}", st.values[i].pos)
+        self.queue.append(HandAction("joints", st.pos, q=q))
+
+    def _x_HandBend(self, st: A.HandBend) -> None:
+        off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
+        self._arm_call(lambda: self.arm.bend(off))
+
+    def _x_Scene(self, st: A.Scene) -> None:
+        frames = self._arm_call(lambda: self.arm.scene_frames())
+        lines = ["SCENE FRAMES"]
+        width = max((len(n) for n in frames), default=0)
+        for name in sorted(frames):
+            t = self._to_trans(frames[name])
+            lines.append(f"  {name.ljust(width)}  at {t.typeout(digits=4)}")
+        self.out("\n".join(lines))
+
+    # -- statements: settings --------------------------------------------------
+    def _x_Set(self, st: A.Set) -> None:
+        if st.setting == "units":
+            self.set_units(st.value)
+            return
+        v = self._atom(st.value)
+        if st.setting == "noise":
+            if v < 0 or not math.isfinite(v):
+                raise PtrRuntimeError("set noise takes a standard deviation ≥ 0", st.value.pos)
+            self.noise_m = v * self.metres
+        else:
+            if v != int(v) or v < 0:
+                raise PtrRuntimeError("set seed takes a whole number ≥ 0", st.value.pos)
+            self.seed = int(v)
+            self.rng = np.random.default_rng(self.seed)
+
+    def set_units(self, units: str) -> None:
+        """Change the length unit: every XF and every vector and trans on the stacks is
+        converted; scalars carry no unit and stay as they are."""
+        if units == self.units:
+            return
+        f = UNIT_METRES[self.units] / UNIT_METRES[units]
+        for n, _ in self.world.walk(self.world.root):
+            self.world.force_xf(n, n.xf.scaled(f))
+        for s, stack in self.stacks.items():
+            self.stacks[s] = [v.scaled(f) if isinstance(v, Trans) else
+                              Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+        for c in self.cursors["K"]:  # killed structures keep their lengths in step too
+            for n, _ in self.world.walk(c):
+                self.world.force_xf(n, n.xf.scaled(f))
+        self.units = units
+
+    # -- statements: input/output ----------------------------------------------
+    @staticmethod
+    def _path(p: str) -> Path:
+        """Files named by save, load and al are relative to the working folder."""
+        return Path(os.path.expanduser(p))
+
+    def _x_Save(self, st: A.Save) -> None:
+        root = self.cursor("N")
+        if root.flags & SYSTEM and root is not self.world.root:
+            raise PtrRuntimeError(f"N: is {root.pname}, one of the system's own nodes; "
+                                  "save a part, or WORLD for the whole model")
+        try:
+            skipped = model_io.save(self.world, root, self._path(st.path), self.units)
+        except OSError as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        if skipped:
+            self._warn(PtrError("not saved, since they belong to the arm: " + "; ".join(skipped),
+                                st.pos, severity="warning"))
+        self.out(f"saved {self.world.path(root)} to {st.path}")
+        self.dirty = False
+
+    def _x_Load(self, st: A.Load) -> None:
+        path = self._path(st.path)
+        if path.suffix.lower() == ".al":
+            from pointing.lang.al_reader import read_al
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as e:
+                raise PtrRuntimeError(f"cannot read {st.path}: {getattr(e, 'strerror', None) or e}") from None
+            src_world = read_al(text, str(st.path), units=self.units)
+            src_root, units = src_world.root, self.units
+        else:
+            try:
+                src_world, src_root, units = model_io.load(path)
+            except model_io.ModelFileError as e:
+                raise PtrRuntimeError(f"cannot load {e}") from None
+        f = UNIT_METRES[units] / UNIT_METRES[self.units]
+        if f != 1.0:
+            for n, _ in src_world.walk(src_world.root):
+                n.xf = n.xf.scaled(f)
+        for n, _ in src_world.walk(src_root):
+            if n.pname in SYSTEM_NAMES and n is not src_world.root:
+                raise PtrRuntimeError(f"{st.path} holds a node named {n.pname}, which is the name "
+                                      "of one of the system's own nodes")
+        w = self.world
+        if src_root is src_world.root:
+            for son in src_root.children():
+                w.graft(src_world, son, w.root, son.how, son.xf)
+            self._push_cursor("N", w.root)
+            self.out(f"loaded {len(src_root.children())} parts from {st.path} into WORLD")
+        else:
+            top = w.graft(src_world, src_root, w.root, INDEPENDENT, src_root.xf)
+            self._push_cursor("N", top)
+            self.out(f"loaded {top.pname} from {st.path}")
+        self.dirty = True
+
+    def _x_Al(self, st: A.Al) -> None:
+        from pointing.lang.al import compile_al
+        text = compile_al(self.world, self.cursor("N"), units=self.units)
+        if st.path is None:
+            self.out(text.rstrip("\n"))
+            return
+        try:
+            model_io.write_atomic(self._path(st.path), text)
+        except OSError as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        self.out(f"wrote AL declarations for {self.world.path(self.cursor('N'))} to {st.path}")
+
+    def _x_Edit(self, st: A.Edit) -> None:
+        if not self.interactive or self.edit_hook is None:
+            raise PtrRuntimeError("edit works only in the interactive interpreter",
+                                  hint="in a script, store the value you want: @handle←t 0 180 0 0 0 0")
+        self.edit_hook(self, st)
+
+    def _x_Print(self, st: A.Print) -> None:
+        self.out(self.value(st.source).typeout())
+
+    def _x_Show(self, st: A.Show) -> None:
+        from pointing.runtime.display import show_cursor, show_node, render_display
+        if st.spec is None:
+            self.out(render_display(self))
+        elif isinstance(st.spec, A.Register) and st.spec.reg in A.CURSORS:
+            self.out(show_cursor(self, st.spec.reg))
+        else:
+            self.out(show_node(self, self.node(st.spec)))
+
+    # -- helpers for the display and the REPL ------------------------------------
+    def labels(self) -> dict[int, list[str]]:
+        """Node id → names of the cursors whose current value is that node."""
+        out: dict[int, list[str]] = {}
+        for c in A.CURSORS:
+            if c == "K" or not self.cursors[c]:
+                continue
+            out.setdefault(self.cursors[c][-1].id, []).append(c)
+        return out
