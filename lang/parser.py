@@ -302,6 +302,8 @@ class _Build(Transformer):
             return A.Param(tok.value[1:].upper(), p)
         if tok.type == "STRING":
             return A.Word(tok.value[1:-1], p)
+        if tok.type == "FRAMENAME":
+            return A.Word(tok.value.lower(), p)
         return A.Name(self._name_parts(tok), p)
 
     # -- operands -------------------------------------------------------------

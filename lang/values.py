@@ -264,6 +264,9 @@ class Trans:
                 if float(np.max(np.abs(R - self.R))) <= 1e-15:
                     w, th, ph = cand
                     break
+        else:
+            w, th, ph = round(w, digits), round(th, digits), round(ph, digits)
+        w, ph = _canon_angle(w), _canon_angle(ph)
         nums = (w, th, ph, *self.p)
         return "T " + " ".join(fmt_number(c, digits) for c in nums)
 

@@ -137,7 +137,7 @@ class Session:
     def _pointer_xf(self) -> Trans:
         if not self.has_arm:
             return IDENTITY
-        return Trans.translation(np.asarray(self.arm.nominal_tip_offset, float) / self.metres)
+        return Trans.translation(np.asarray(self.arm.tip_offset, float) / self.metres)
 
     def sync_arm(self) -> None:
         """ARM's XF is the manipulator's current location."""
