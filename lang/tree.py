@@ -237,10 +237,14 @@ class World:
 
     def find(self, parts: tuple[str, ...] | list[str], under: Node) -> Node:
         """Resolve a dotted name: the unique ``parts[0]`` in the subtree of ``under``,
-        then the unique ``parts[1]`` in the subtree of that, and so on."""
+        then the unique ``parts[1]`` in the subtree of that, and so on.  A name that
+        starts with WORLD starts at the root, whatever ``under`` is."""
         scope = under
         for i, raw in enumerate(parts):
             name = raw.upper()
+            if i == 0 and name == "WORLD":  # the root is WORLD wherever P: points
+                scope = self.root
+                continue
             scope = self._find_one(name, scope, ".".join(p.upper() for p in parts[: i + 1]))
         return scope
 

@@ -1,0 +1,129 @@
+"""Every program in programs/ runs through `ptr run`, and its output is checked."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PROGRAMS = ROOT / "programs"
+
+
+def ptr(*args, cwd=None, stdin=None):
+    exe = shutil.which("ptr") or None
+    cmd = [exe, *args] if exe else [sys.executable, "-m", "pointing.runtime.cli", *args]
+    return subprocess.run(cmd, cwd=cwd, input=stdin, capture_output=True, text=True, timeout=300)
+
+
+def al_statements(text: str) -> dict[str, str]:
+    """AFFIX … AT TRANS(…) and x ← FRAME(…) of an AL text, by name."""
+    flat = " ".join(text.split())
+    out = {}
+    for m in re.finditer(r"AFFIX (\w+) TO (\w+) (RIGIDLY|NONRIGIDLY) AT (TRANS\(.*?\));", flat):
+        out[m.group(1)] = f"{m.group(3)} {m.group(2)} {m.group(4)}"
+    for m in re.finditer(r"(\w+) ← (FRAME\(.*?\));", flat):
+        out[m.group(1)] = m.group(2)
+    return out
+
+
+def test_quickstart_gives_the_memos_declarations():
+    r = ptr("run", str(PROGRAMS / "quickstart.ptr"))
+    assert r.returncode == 0, r.stderr
+    got = al_statements(r.stdout)
+    assert got == {
+        "BRACKET": "FRAME(NILROT,VECTOR(20,40,0)*INCHES)",
+        "BRACKET_BORE": "RIGIDLY BRACKET TRANS(ROT(X,180*DEG),VECTOR(5.1,2,0)*INCHES)",
+        "BRACKET_HANDLE": "RIGIDLY BRACKET TRANS(ROT(X,180*DEG),NILVEC)",
+        "BEAM": "FRAME(NILROT,VECTOR(10,60,0)*INCHES)",
+        "BEAM_BORE": "RIGIDLY BEAM TRANS(ROT(Y,90*DEG),VECTOR(0,1.5,6)*INCHES)",
+        "BOLT": "FRAME(ROT(Y,180*DEG),VECTOR(30,50,5)*INCHES)",
+        "BOLT_GRASP": "RIGIDLY BOLT TRANS(NILROT,VECTOR(0,0,1)*INCHES)",
+    }
+    assert "ASSERT FORM (SUBPART, BRACKET, BRACKET_HANDLE);" in r.stdout
+    # the display came first, with the tree and its markers
+    assert "+BRACKET at T 0 0 0 20 40 0" in r.stdout
+    assert "*BORE at T 0 90 0 0 1.5 6" in r.stdout
+
+
+def test_noisy_says_how_close():
+    r = ptr("run", str(PROGRAMS / "noisy.ptr"))
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    errs = [float(x) for x in lines if re.fullmatch(r"[0-9.e-]+", x)]
+    assert len(errs) == 6
+    assert all(0 < e < 0.25 for e in errs), errs   # close: a few hundredths of an inch
+    err_transes = [x for x in lines if x.startswith("T ")]
+    assert len(err_transes) == 6
+    for t in err_transes:   # and the angle error (θ of the error trans) under 3 degrees
+        assert float(t.split()[2]) < 3.0, t
+    assert "AFFIX BRACKET_BORE TO BRACKET RIGIDLY" in r.stdout
+
+
+def test_move_in_a_frame():
+    r = ptr("run", str(PROGRAMS / "move_in_frame.ptr"))
+    assert r.returncode == 0, r.stderr
+    *_, before, after = [x for x in r.stdout.splitlines() if x.startswith(("T ", "V "))]
+    # after dz -.01 the tip is .01 below where the person left it, in BRACKET's frame …
+    x, y, z = map(float, after.split()[1:])
+    assert abs(x) < 1e-6 and abs(y - 1) < 1e-6 and abs(z - 1.49) < 1e-6, after
+    # … and in WORLD (BRACKET is at 20 40 0 with no rotation)
+    t = before.split()
+    assert abs(float(t[4]) - 23) < 1e-6 and abs(float(t[6]) - 1.49) < 1e-6, before
+
+
+def test_box_holes_ends_in_the_memos_structure():
+    r = ptr("run", "--no-arm", str(PROGRAMS / "box_holes.ptr"))
+    assert r.returncode == 0, r.stderr
+    final = r.stdout.split("AFFIXMENT EDITOR")[-1].split("ARITHMETIC")[0]
+    names = [line.split(" at ")[0].strip().split()[-1] for line in final.strip().splitlines()[1:]]
+    assert names == ["+BOX", "*HOLE1", "+APPROACH", "*HOLE2", "+GRASP", "+BOTTOM",
+                     "+COVER", "*HOLE1", "+APPROACH", "*HOLE2",
+                     "+GASKET", "*HOLE1", "+APPROACH", "*HOLE2"]
+    assert "TMP" not in final
+    first = r.stdout.split("AFFIXMENT EDITOR")[1]
+    assert "-TMP" in first and "*HOLE1" in first
+
+
+def test_with_library_saves_and_writes_al(tmp_path):
+    work = tmp_path / "w"
+    shutil.copytree(PROGRAMS, work)
+    r = ptr("run", "with_library.ptr", cwd=work)
+    assert r.returncode == 0, r.stderr
+    al = (work / "taught.al").read_text()
+    assert "AT TRANS(ROT(X,180*DEG),VECTOR(5.1,2,0)*INCHES)" in " ".join(al.split())
+    back = ptr("al", str(work / "taught.json"))
+    assert back.returncode == 0, back.stderr
+    assert al_statements(back.stdout) == al_statements(al)
+
+
+def test_every_program_checks_clean():
+    files = sorted(str(p) for p in PROGRAMS.glob("*.ptr"))
+    r = ptr("check", *files)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_run_stops_at_the_first_error_with_its_position(tmp_path):
+    script = tmp_path / "bad.ptr"
+    script.write_text("new a\nn:←nosuch\nnew b\n")
+    r = ptr("run", "--no-arm", str(script))
+    assert r.returncode == 1
+    assert f"{script}:2:4: error: no node named NOSUCH" in r.stderr
+    r = ptr("run", "--no-arm", "--keep-going", str(script), "--save", str(tmp_path / "m.json"))
+    assert r.returncode == 1
+    assert "1 error" in r.stderr
+    assert '"B"' in (tmp_path / "m.json").read_text()
+
+
+def test_run_reads_standard_input():
+    r = ptr("run", "--no-arm", "-", stdin="a:←2.54; ←10.0; *; print a:\n")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "25.4"
+
+
+def test_motion_errors_leave_the_session_as_it_was():
+    r = ptr("run", "-", stdin="a:←t 0 0 0 500 0 0\nr:←world\nm:←arm\namove\n")
+    assert r.returncode == 1
+    assert "unreachable" in r.stderr and "<stdin>:4:1" in r.stderr
