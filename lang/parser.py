@@ -51,7 +51,7 @@ _comments: list[Token] = []  # filled by the lexer during one parse
 def _parser() -> Lark:
     text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
     return Lark(text, parser="lalr", lexer="contextual", transformer=_BUILD,
-                maybe_placeholders=False, cache=False,
+                maybe_placeholders=False, cache=True,
                 lexer_callbacks={"COMMENT": _comments.append})
 
 

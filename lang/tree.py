@@ -17,6 +17,7 @@ Lengths in XF are in the session's unit; this module does not care which.
 from __future__ import annotations
 
 import difflib
+import itertools
 from typing import Iterator
 
 from .errors import PtrNameError, PtrRuntimeError
@@ -253,7 +254,7 @@ class World:
         found: list[Node] = []
         if bucket:
             if scope is self.root:
-                found = list(bucket.values())[:12]
+                found = list(itertools.islice(bucket.values(), 12))
             else:
                 for cand in bucket.values():
                     if self.is_ancestor(scope, cand):
@@ -267,7 +268,7 @@ class World:
             close = difflib.get_close_matches(name, list(self.by_name), n=5, cutoff=0.6)
             hint = ("did you mean " + ", ".join(close) + "?") if close else ""
             if bucket:
-                elsewhere = ", ".join(self.path(n) for n in list(bucket.values())[:6])
+                elsewhere = ", ".join(self.path(n) for n in itertools.islice(bucket.values(), 6))
                 hint = f"there is {name} elsewhere: {elsewhere}; name an ancestor or change P:"
             raise PtrNameError(f"no node named {shown} under {where}", hint=hint)
         more = "" if len(found) <= 11 else ", …"
