@@ -118,8 +118,14 @@ class Session:
         return UNIT_METRES[self.units]
 
     def _to_trans(self, M) -> Trans:
+        """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
+        1e-10 units (far below what the arm can tell), so that 6 inches reads 6, not
+        5.999999999999999."""
         t = Trans.from_matrix(M)
-        return t.scaled(1.0 / self.metres)
+        return Trans(t.R, self._from_si(t.p))
+
+    def _from_si(self, v) -> np.ndarray:
+        return np.round(np.asarray(v, float) / self.metres, 10) + 0.0
 
     def _to_matrix(self, t: Trans) -> np.ndarray:
         return t.scaled(self.metres).matrix()
@@ -137,7 +143,7 @@ class Session:
     def _pointer_xf(self) -> Trans:
         if not self.has_arm:
             return IDENTITY
-        return Trans.translation(np.asarray(self.arm.tip_offset, float) / self.metres)
+        return Trans.translation(self._from_si(self.arm.tip_offset))
 
     def sync_arm(self) -> None:
         """ARM's XF is the manipulator's current location."""
