@@ -439,5 +439,5 @@ def initial_world(fiducial: Trans = IDENTITY, arm: Trans = IDENTITY,
     a = w.add("ARM", w.root, NONRIGID, arm)
     a.flags = NO_KILL | NO_AFFIX | NO_STORE | SYSTEM
     p = w.add("POINTER", a, RIGID, pointer)
-    p.flags = NO_KILL | NO_AFFIX | SYSTEM
+    p.flags = NO_KILL | SYSTEM
     return w
