@@ -23,7 +23,8 @@ class Source:
 
     def line(self, n: int) -> str:
         if self._lines is None:
-            self._lines = self.text.splitlines()
+            # only \n ends a line, as the lexer counts (splitlines also breaks at \f, \r, U+2028 …)
+            self._lines = [t[:-1] if t.endswith("\r") else t for t in self.text.split("\n")]
         if 1 <= n <= len(self._lines):
             return self._lines[n - 1]
         return ""

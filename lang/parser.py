@@ -8,6 +8,7 @@ exception never leaves this module.
 """
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from importlib import resources
 
@@ -98,8 +99,16 @@ class _Build(Transformer):
 
     def _stack_only(self, reg, tok, what):
         if reg is not None and reg not in "AB":
-            raise self._err(f"{what} works on the stacks A: and B:, not on {reg}:", tok,
-                            "O: only holds what was popped: fetch from it with a:←o:↑")
+            hint = ("O: only holds what was popped: fetch from it with a:←o:↑" if reg == "O"
+                    else f"{reg}: is a cursor; values live on the stacks A: and B:")
+            raise self._err(f"{what} works on the stacks A: and B:, not on {reg}:", tok, hint)
+
+    def _num(self, tok: Token) -> A.Number:
+        x = float(tok.value)
+        if not math.isfinite(x):
+            raise self._err(f"the number {tok.value} is too large", tok,
+                            "numbers must be below about 1.8e308")
+        return A.Number(x, self._p(tok))
 
     def _param(self, tok: Token) -> A.Param:
         return A.Param(tok.value[1:].upper(), self._p(tok))
@@ -241,7 +250,7 @@ class _Build(Transformer):
                 raise self._err("set units takes inches, cm, mm or m", value)
             value = value.value.lower()
         elif value.type == "NUMBER":
-            value = A.Number(float(value.value), self._p(value))
+            value = self._num(value)
         elif value.type == "PARAM":
             value = self._param(value)
         else:
@@ -297,7 +306,7 @@ class _Build(Transformer):
         (tok,) = children
         p = self._p(tok)
         if tok.type == "NUMBER":
-            return A.Number(float(tok.value), p)
+            return self._num(tok)
         if tok.type == "PARAM":
             return A.Param(tok.value[1:].upper(), p)
         if tok.type == "STRING":
@@ -309,7 +318,7 @@ class _Build(Transformer):
     # -- operands -------------------------------------------------------------
     def number(self, children):
         (tok,) = children
-        return A.Number(float(tok.value), self._p(tok))
+        return self._num(tok)
 
     def param(self, children):
         return self._param(children[0])
@@ -393,7 +402,9 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
 
 
 def _end_pos(source: Source) -> tuple[int, int]:
-    lines = source.text.splitlines() or [""]
+    lines = source.text.split("\n")  # as the lexer counts lines (splitlines also breaks at \f, \r, U+2028 …)
+    if len(lines) > 1 and lines[-1] == "":
+        lines.pop()
     return len(lines), len(lines[-1]) + 1
 
 

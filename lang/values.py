@@ -314,8 +314,24 @@ def _undefined(op: str, *vals) -> ValueError_:
     return ValueError_(f"{op} is undefined for {kinds}")
 
 
+def _finite(v: Value) -> Value:
+    """An operator's result, refused if it overflowed (inf or NaN)."""
+    arr = (v.value,) if v.kind == "scalar" else v.v if v.kind == "vector" else v.p
+    if not all(math.isfinite(float(x)) for x in arr):
+        raise ValueError_("the result is too large (it overflows)")
+    return v
+
+
 def binary(op: str, a: Value, b: Value) -> Value:
     """``S:[1] op S:[0]`` with ``a`` = S:[1] and ``b`` = S:[0]."""
+    return _finite(_binary(op, a, b))
+
+
+def unary(op: str, a: Value) -> Value:
+    return _finite(_unary(op, a))
+
+
+def _binary(op: str, a: Value, b: Value) -> Value:
     ka, kb = a.kind, b.kind
     if op in ("+", "-", "*", "/"):
         if ka == "scalar" and kb == "scalar":
@@ -361,7 +377,7 @@ def binary(op: str, a: Value, b: Value) -> Value:
     raise ValueError_(f"unknown operator {op}")
 
 
-def unary(op: str, a: Value) -> Value:
+def _unary(op: str, a: Value) -> Value:
     k = a.kind
     if op == "neg":
         if k == "scalar":

@@ -1,0 +1,521 @@
+"""The static checker: find a script's mistakes without running it.
+
+``check_program`` expands macros and walks the straight-line statements with an
+abstract state that knows, for a script that starts as every session does:
+
+* the **type** of every value on A:, B: (100 deep) and O: (10 deep), with the
+  overpush rule (the oldest falls out) and the oops rule (every value popped
+  off A: or B:, operands included, is pushed onto O:, S:[0] first);
+* the register defaults (:func:`pointing.lang.registers.resolve`);
+* how many values each cursor holds (one at the start, four at most; K:
+  starts empty and ``kill`` pushes);
+* the queue of operator actions (``hand touch`` / ``hand joints``): each
+  ``free`` or ``joy`` carries out the oldest one.
+
+It reports what would fail for every session: unknown macros, arity, stack
+underflow, operand types (the memo's table, as :mod:`pointing.lang.values`
+defines it), cursor/value mismatches, ``↑`` past a cursor's first value,
+stores into WORLD and ARM, ``edit`` in a script, ``free`` with nothing for
+the operator to do, bad settings.  What depends on the world (is there a node
+called BORE?  is M: carried by the arm?) is left to the interpreter.
+
+A statement that fails changes nothing, as in the interpreter: after an
+error the check goes on with the state as it was before that top-level
+statement.  Every problem is reported, each with a position, in the order of
+the script.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from pathlib import Path
+from typing import Sequence
+
+from . import ast as A
+from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrSyntaxError, PtrTypeError
+from .macros import Expander, MacroTable, builtin_table
+from .parser import parse
+from .registers import START, resolve
+from .tree import SYSTEM_NAMES
+from .values import Scalar, Trans, ValueError_, Vector, binary, construct, unary
+
+__all__ = ["check_program", "check_text"]
+
+SCALAR, VECTOR, TRANS = "scalar", "vector", "trans"
+KINDS = (SCALAR, VECTOR, TRANS)
+STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
+CURSOR_DEPTH = 4
+COUNT_WORDS = {1: "a value", 2: "two values", 3: "three values"}
+OP_SHOWN = {"neg": "--"}
+NO_STORE = ("WORLD", "ARM")
+
+
+# -- the operator table, by types ----------------------------------------------
+def _type_tables():
+    """(op, kind, kind) → result kind or error message, from the values module itself."""
+    reps = {SCALAR: Scalar(2.0), VECTOR: Vector(1.0, 2.0, 3.0),
+            TRANS: Trans.from_angles(10.0, 20.0, 30.0, 1.0, 2.0, 3.0)}
+    bin_t, un_t, con_t = {}, {}, {}
+    for op in A.BINARY_OPS:
+        for ka in KINDS:
+            for kb in KINDS:
+                try:
+                    bin_t[op, ka, kb] = binary(op, reps[ka], reps[kb]).kind
+                except ValueError_ as e:
+                    bin_t[op, ka, kb] = ValueError_(str(e))
+    for op in A.UNARY_OPS:
+        for k in KINDS:
+            try:
+                un_t[op, k] = unary(op, reps[k]).kind
+            except ValueError_ as e:
+                un_t[op, k] = ValueError_(str(e))
+    points = (Vector(0.0, 0.0, 0.0), Vector(0.0, 0.0, 1.0), Vector(1.0, 0.0, 0.0))
+    for k2 in KINDS:
+        for k1 in KINDS:
+            for k0 in KINDS:
+                args = [points[i] if k == VECTOR else reps[k] for i, k in enumerate((k2, k1, k0))]
+                try:
+                    con_t[k2, k1, k0] = construct(*args).kind
+                except ValueError_ as e:
+                    con_t[k2, k1, k0] = ValueError_(str(e))
+    return bin_t, un_t, con_t
+
+
+BINARY, UNARY, CONSTRUCT = _type_tables()
+
+
+class _Fail(Exception):
+    """A problem in the statement being checked (becomes a PtrError there)."""
+
+    def __init__(self, message, pos=None, hint="", kind=PtrRuntimeError):
+        super().__init__(message)
+        self.message, self.pos, self.hint, self.kind = message, pos, hint, kind
+
+
+# -- the abstract state --------------------------------------------------------
+class _State:
+    __slots__ = ("stacks", "depth", "defaults", "queue")
+
+    def __init__(self):
+        self.stacks = {s: deque(maxlen=STACK_DEPTH[s]) for s in A.STACKS}
+        self.depth = {c: 1 for c in A.CURSORS}
+        self.depth["K"] = 0
+        self.defaults = START
+        self.queue: deque = deque()  # (kind, pos, via, anchor)
+
+    def snapshot(self):
+        return ({s: list(v) for s, v in self.stacks.items()}, dict(self.depth), self.defaults,
+                list(self.queue))
+
+    def restore(self, snap) -> None:
+        stacks, depth, defaults, queue = snap
+        for s, v in stacks.items():
+            d = self.stacks[s]
+            d.clear()
+            d.extend(v)
+        self.depth, self.defaults = depth, defaults
+        self.queue = deque(queue)
+
+
+class _Checker:
+    def __init__(self, interactive: bool):
+        self.interactive = interactive
+        self.state = _State()
+        self.anchor = 0
+        self.problems: list[tuple[int, int, PtrError]] = []
+
+    def report(self, err: PtrError, anchor: int | None = None) -> None:
+        self.problems.append((self.anchor if anchor is None else anchor, len(self.problems), err))
+
+    # -- one primitive statement ---------------------------------------------
+    def run(self, st) -> bool:
+        """Check one primitive statement; apply it if it is fine.  False on a problem."""
+        try:
+            handler = self.HANDLERS.get(type(st))
+            if handler is not None:
+                handler(self, st)
+            return True
+        except _Fail as f:
+            self.report(f.kind(f.message, f.pos if f.pos is not None and f.pos.line else st.pos,
+                               hint=f.hint, via=st.via))
+            return False
+
+    # -- helpers ----------------------------------------------------------------
+    def _param(self, p: A.Param):
+        raise _Fail(f"${p.name.lower()} is a macro parameter, outside a macro", p.pos,
+                    hint="parameters stand only inside the body of the macro that names them")
+
+    def _atom(self, a) -> None:
+        if type(a) is A.Param:
+            self._param(a)
+        if type(a) is not A.Number:
+            raise _Fail("a number is needed here", getattr(a, "pos", None), kind=PtrTypeError)
+        if math.isinf(a.value) or a.value != a.value:
+            raise _Fail("this number is too large", a.pos)
+
+    def _node(self, spec) -> None:
+        """A node spec must name a node: a name, or a cursor other than K:."""
+        t = type(spec)
+        if t is A.Name:
+            return
+        if t is A.Register:
+            if spec.reg in A.STACKS:
+                raise _Fail(f"{spec.reg}: is a stack; a node is named, or given by a cursor",
+                            spec.pos, kind=PtrTypeError)
+            if spec.reg == "K":
+                raise _Fail("K: holds killed structures; restore one with k:↑ first", spec.pos)
+            return
+        if t is A.Param:
+            self._param(spec)
+        raise _Fail("a node is needed here", getattr(spec, "pos", None), kind=PtrTypeError)
+
+    def _value(self, src, pops: list) -> str:
+        """The type of an operand; records what fetching it pops (applied later)."""
+        t = type(src)
+        if t is A.Number:
+            self._atom(src)
+            return SCALAR
+        if t is A.VectorLit:
+            self._atom(src.x), self._atom(src.y), self._atom(src.z)
+            return VECTOR
+        if t is A.TransLit:
+            for a in src.atoms:
+                self._atom(a)
+            return TRANS
+        if t is A.Name:
+            return TRANS
+        if t is A.RelLoc or t is A.AbsLoc:
+            self._node(src.spec)
+            return TRANS
+        if t is A.Register:
+            r = src.reg
+            if r in A.STACKS:
+                stack = self.state.stacks[r]
+                if not stack:
+                    raise _Fail(f"{r}: is empty", src.pos)
+                if src.pop:
+                    pops.append(r)
+                return stack[-1]
+            self._node(src)
+            if src.pop:
+                if self.state.depth[r] <= 1:
+                    raise _Fail(f"{r}: has no earlier value to go back to", src.pos)
+                pops.append(r)
+            return TRANS
+        if t is A.Param:
+            self._param(src)
+        raise _Fail("a value is needed here", getattr(src, "pos", None))  # pragma: no cover
+
+    def _apply_pops(self, pops: list) -> None:
+        st = self.state
+        for r in pops:
+            if r in A.STACKS:
+                v = st.stacks[r].pop()
+                if r != "O":
+                    st.stacks["O"].append(v)
+            else:
+                st.depth[r] -= 1
+
+    def _push_cursor(self, c: str) -> None:
+        d = self.state.depth
+        d[c] = min(d[c] + 1, CURSOR_DEPTH)
+
+    def _need(self, s: str, n: int, what: str) -> deque:
+        stack = self.state.stacks[s]
+        if len(stack) < n:
+            have = f"{s}: is empty" if not stack else f"{s}: has {len(stack)}"
+            raise _Fail(f"{what} needs {COUNT_WORDS[n]}, {have}")
+        return stack
+
+    def _pop_values(self, s: str, n: int) -> None:
+        stack, oops = self.state.stacks[s], self.state.stacks["O"]
+        for _ in range(n):
+            oops.append(stack.pop())
+
+    # -- registers ----------------------------------------------------------------
+    def _assign(self, st: A.Assign) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        src = st.source
+        pops: list = []
+        if reg in A.CURSORS:
+            if reg == "K":
+                raise _Fail("K: is set by kill, not by assignment",
+                            hint="k:↑ restores the structure killed last")
+            t = type(src)
+            if t is A.Name:
+                pass
+            elif t is A.Register and src.reg in A.CURSORS:
+                self._value(src, pops)
+            elif t is A.Param:
+                self._param(src)
+            else:
+                what = {A.Number: "a number", A.VectorLit: "a vector", A.TransLit: "a trans",
+                        A.RelLoc: "a location (@…)", A.AbsLoc: "a location (|…)"}.get(t, "a value")
+                if t is A.Register:
+                    what = f"the stack {src.reg}:"
+                raise _Fail(f"{reg}: is a cursor: it needs a node, not {what}",
+                            getattr(src, "pos", None), kind=PtrTypeError,
+                            hint=f"push values onto a stack (a:←…); set a cursor to a node "
+                                 f"({reg.lower()}:←bracket)")
+            self._apply_pops(pops)
+            self._push_cursor(reg)
+        elif reg == "O":
+            raise _Fail("O: only receives the values popped off A: and B:",
+                        hint="fetch from it with a:←o:↑")
+        else:
+            kind = self._value(src, pops)
+            self._apply_pops(pops)
+            self.state.stacks[reg].append(kind)
+        self.state.defaults = defaults
+
+    def _pop(self, st: A.Pop) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        state = self.state
+        if reg == "K":
+            if state.depth["K"] == 0:
+                raise _Fail("K: is empty: nothing has been killed")
+            state.depth["K"] -= 1
+        elif reg in A.CURSORS:
+            if state.depth[reg] <= 1:
+                raise _Fail(f"{reg}: has no earlier value to go back to",
+                            hint=f"{reg}: holds only its first value; ↑ goes back to an earlier one")
+            state.depth[reg] -= 1
+        else:
+            stack = state.stacks[reg]
+            if not stack:
+                raise _Fail(f"{reg}: is empty")
+            v = stack.pop()
+            if reg != "O":
+                state.stacks["O"].append(v)
+        state.defaults = defaults
+
+    def _exchange(self, st: A.Exchange) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        if reg not in "AB":  # pragma: no cover - the parser allows only A: and B:
+            raise _Fail(f"↔ works on the stacks A: and B:, not on {reg}:")
+        s = self._need(reg, 2, "↔")
+        s[-1], s[-2] = s[-2], s[-1]
+        self.state.defaults = defaults
+
+    def _navigate(self, st: A.Navigate) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        if reg == "K":
+            raise _Fail("K: holds killed structures and cannot be moved")
+        self.state.defaults = defaults
+
+    def _op(self, st: A.Op) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        op = st.op
+        shown = OP_SHOWN.get(op, op)
+        if op in A.MOTION_OPS:
+            s = self._need(reg, 1, op)
+            top = s[-1]
+            if op == "amove" and top != TRANS:
+                raise _Fail(f"amove needs a trans on top of {reg}:, not a {top}", kind=PtrTypeError)
+            if op == "dmove" and top == SCALAR:
+                raise _Fail(f"dmove needs a vector or a trans on top of {reg}:, not a scalar",
+                            kind=PtrTypeError)
+        elif op == "construct":
+            s = self._need(reg, 3, "construct")
+            res = CONSTRUCT[s[-3], s[-2], s[-1]]
+            if isinstance(res, ValueError_):
+                raise _Fail(str(res), kind=PtrTypeError)
+            self._pop_values(reg, 3)
+            s.append(res)
+        elif op in A.BINARY_OPS:
+            s = self._need(reg, 2, shown)
+            res = BINARY[op, s[-2], s[-1]]
+            if isinstance(res, ValueError_):
+                raise _Fail(str(res), kind=PtrTypeError)
+            self._pop_values(reg, 2)
+            s.append(res)
+        else:
+            s = self._need(reg, 1, shown)
+            res = UNARY[op, s[-1]]
+            if isinstance(res, ValueError_):
+                raise _Fail(str(res), kind=PtrTypeError)
+            self._pop_values(reg, 1)
+            s.append(res)
+        self.state.defaults = defaults
+
+    # -- stores and the editor ----------------------------------------------------
+    def _store(self, st: A.Store) -> None:
+        dest = st.dest
+        if type(dest) is A.Param:
+            self._param(dest)
+        spec = dest if type(dest) is A.Name else dest.spec
+        self._node(spec)
+        if type(spec) is A.Name and spec.parts[-1] in NO_STORE:
+            name = spec.parts[-1]
+            raise _Fail(f"{name}'s location cannot be stored into", spec.pos,
+                        hint="ARM is the manipulator's own location: use amove or dmove"
+                        if name == "ARM" else "")
+        pops: list = []
+        kind = self._value(st.source, pops)
+        if kind != TRANS:
+            raise _Fail(f"a location is a trans; this value is a {kind}",
+                        getattr(st.source, "pos", None), kind=PtrTypeError,
+                        hint="make a trans from a vector with vtrans, or from three points "
+                             "with construct")
+        self._apply_pops(pops)
+
+    def _system(self, spec, verb: str) -> None:
+        if type(spec) is A.Name and spec.parts[-1] in SYSTEM_NAMES:
+            raise _Fail(f"{spec.parts[-1]} cannot be {verb}: it is one of the system's own nodes",
+                        spec.pos)
+
+    def _new(self, st: A.New) -> None:
+        if type(st.name) is A.Param:
+            self._param(st.name)
+        if st.name.upper() in SYSTEM_NAMES:
+            raise _Fail(f"{st.name.upper()} is the name of one of the system's own nodes",
+                        hint="choose another name", kind=PtrNameError)
+        self._push_cursor("N")
+
+    def _kill(self, st: A.Kill) -> None:
+        if st.spec is not None:
+            self._node(st.spec)
+            self._system(st.spec, "killed")
+        self._push_cursor("K")
+
+    def _copy(self, st: A.Copy) -> None:
+        if st.spec is not None:
+            self._node(st.spec)
+            self._system(st.spec, "copied")
+        self._push_cursor("N")
+
+    def _load(self, st: A.Load) -> None:
+        self._push_cursor("N")
+
+    # -- the manipulator and the operator ---------------------------------------
+    def _free(self, st) -> None:
+        q = self.state.queue
+        if q:
+            q.popleft()
+        elif not self.interactive:
+            word = type(st).__name__.lower()
+            raise _Fail(f"{word}: the operator has nothing to do (no hand action is queued)",
+                        hint="in a script, say what the person does first: hand touch FRAME, "
+                             "or hand joints j1 … j6")
+
+    def _hand_touch(self, st: A.HandTouch) -> None:
+        if type(st.frame) is A.Param:
+            self._param(st.frame)
+        if st.offset is not None:
+            self._value(st.offset, [])
+        self.state.queue.append(("hand touch", st.pos, st.via, self.anchor))
+
+    def _hand_joints(self, st: A.HandJoints) -> None:
+        if len(st.values) != 6:
+            raise _Fail(f"hand joints takes six numbers (θ1 θ2 d3 θ4 θ5 θ6), got {len(st.values)}")
+        for a in st.values:
+            self._atom(a)
+        self.state.queue.append(("hand joints", st.pos, st.via, self.anchor))
+
+    def _hand_bend(self, st: A.HandBend) -> None:
+        self._value(st.offset, [])
+
+    # -- settings, input/output -----------------------------------------------------
+    def _set(self, st: A.Set) -> None:
+        if st.setting == "units":
+            if st.value not in A.UNITS:
+                raise _Fail("set units takes inches, cm, mm or m")
+            return
+        self._atom(st.value)
+        v = st.value.value
+        if st.setting == "noise" and v < 0:
+            raise _Fail("set noise takes a standard deviation ≥ 0", st.value.pos)
+        if st.setting == "seed" and (v < 0 or v != int(v)):
+            raise _Fail("set seed takes a whole number ≥ 0", st.value.pos)
+
+    def _edit(self, st: A.Edit) -> None:
+        if not self.interactive:
+            raise _Fail("edit works only in the interactive interpreter",
+                        hint="in a script, store the value you want: @handle←t 0 180 0 0 0 0")
+        lhs = st.lhs
+        if type(lhs) is A.Register and lhs.reg in A.STACKS:
+            s = self.state.stacks[lhs.reg]
+            if not s:
+                raise _Fail(f"{lhs.reg}: is empty", lhs.pos)
+            s.pop()  # popped into the line editor, without touching O:
+        elif type(lhs) is A.Param:
+            self._param(lhs)
+
+    def _print(self, st: A.Print) -> None:
+        pops: list = []
+        self._value(st.source, pops)
+        self._apply_pops(pops)
+
+    def _show(self, st: A.Show) -> None:
+        spec = st.spec
+        if spec is None or (type(spec) is A.Register and spec.reg in A.CURSORS):
+            return
+        self._node(spec)
+
+    def _leftover(self, st) -> None:  # pragma: no cover - the expander removes these
+        raise _Fail(f"{type(st).__name__} cannot be checked here")
+
+    HANDLERS = {
+        A.Assign: _assign, A.Pop: _pop, A.Exchange: _exchange, A.Navigate: _navigate,
+        A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy,
+        A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
+        A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
+        A.Print: _print, A.Show: _show, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Use: _leftover,
+    }
+
+    # -- the end of the script ------------------------------------------------------
+    def finish(self) -> None:
+        for kind, pos, via, anchor in self.state.queue:
+            self.report(PtrError(f"{kind} is never carried out: no free or joy follows it", pos,
+                                 via=via, severity="warning",
+                                 hint="the operator acts at the next free (or joy)"), anchor)
+
+
+# -- entry points --------------------------------------------------------------
+def check_program(program: A.Program, *, base_dir: Path | None = None,
+                  search_path: Sequence[Path] = (), table: MacroTable | None = None,
+                  interactive: bool = False) -> list[PtrError]:
+    """Every problem in ``program`` (errors and warnings), in the order of the script.
+
+    ``table`` is copied, not changed (default: the built-in macros); ``use`` is
+    searched in ``base_dir`` (default: the working folder), then ``search_path``,
+    then the built-in library.  ``interactive``: ``free``/``joy`` with nothing
+    queued and ``edit`` are fine."""
+    checker = _Checker(interactive)
+    table = table.copy() if table is not None else builtin_table()
+    expander = Expander(table, search_path, warn=checker.report)
+    state = checker.state
+    run = checker.run
+    for i, stmt in enumerate(program.statements):
+        checker.anchor = i
+        try:
+            prims = expander.expand(stmt, base_dir)
+        except PtrError as e:
+            checker.report(e)
+            continue
+        if len(prims) == 1:
+            run(prims[0])
+        elif prims:
+            snap = state.snapshot()
+            for p in prims:
+                if not run(p):
+                    state.restore(snap)
+                    break
+    checker.finish()
+    checker.problems.sort(key=lambda t: (t[0], t[1]))
+    return [e for _, _, e in checker.problems]
+
+
+def check_text(text: str, name: str = "<input>", *, base_dir: Path | None = None,
+               search_path: Sequence[Path] = (), table: MacroTable | None = None,
+               interactive: bool = False) -> list[PtrError]:
+    """Parse and check a text; a syntax error is the one problem reported."""
+    try:
+        program = parse(text, name)
+    except PtrSyntaxError as e:
+        return [e]
+    if base_dir is None and name and not (name.startswith("<") or name == "-"):
+        base_dir = Path(name).parent
+    return check_program(program, base_dir=base_dir, search_path=search_path, table=table,
+                         interactive=interactive)

@@ -1,0 +1,490 @@
+"""Macros: the table of definitions, libraries (``use``), and expansion.
+
+A macro is ``macro NAME $p … = stmt; stmt`` or a block ``macro NAME $p …`` …
+``end``.  :class:`Expander` turns one top-level statement into the primitive
+statements that run:
+
+* a :class:`~pointing.lang.ast.MacroDef` is defined (nothing runs);
+* ``use FILE`` loads a library of definitions (nothing runs);
+* a :class:`~pointing.lang.ast.MacroCall` is checked (the macro exists, the
+  number of arguments), its ``$params`` are replaced by the arguments, nested
+  calls are expanded in turn, and every resulting statement keeps its own
+  position in the macro's body and gets ``via`` = the call sites it came
+  through, innermost first;
+* anything else is already primitive.
+
+Expanding one statement is all-or-nothing: an error leaves the table as it
+was.  Errors are raised as :class:`~pointing.lang.errors.PtrError`; warnings
+(redefining a built-in macro, an unused parameter) go to the ``warn``
+callback.
+
+What an argument may stand for
+    A ``$p`` stands wherever a number, a name or a value may.  Where it stands
+    for a number (inside ``v``/``t`` literals, ``hand joints``, ``set``) the
+    argument must be a number; where it stands for a node (``@$p``, ``kill
+    $p``, ``$p←…``) or a new node's name (``new $p``) it must be a name; as a
+    value (``a:←$p``) either.  A scene frame (``hand touch $p``) is a frame
+    (``bracket::bore``, bare or quoted) or a one-part name (``fiducial``); a
+    file (``save $p``) is a name or a quoted string (quote it to keep upper
+    case: names are not case-sensitive).  A path that is exactly ``$name`` is
+    that parameter.
+"""
+from __future__ import annotations
+
+import difflib
+import math
+import os
+import re
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Callable, Sequence
+
+from . import ast as A
+from .errors import PtrError, PtrNameError, PtrSyntaxError
+from .parser import RESERVED, parse
+from .values import fmt_number
+
+__all__ = ["MacroTable", "Expander", "builtin_table", "library_folder"]
+
+LIBRARY_PACKAGE = "pointing.lang.library"
+MAX_DEPTH = 100            # macros calling macros, this deep at most
+MAX_STATEMENTS = 100_000    # what one top-level call may expand to
+
+
+def library_folder():
+    """The folder of the libraries shipped with the package (a Traversable)."""
+    return resources.files(LIBRARY_PACKAGE)
+
+
+# -- the table -----------------------------------------------------------------
+@dataclass
+class MacroTable:
+    """Macro name (upper case) → definition; remembers which are the built-in ones."""
+
+    _defs: dict = field(default_factory=dict)
+    _builtin: set = field(default_factory=set)
+
+    def define(self, mdef: A.MacroDef) -> list[PtrError]:
+        """Define (or redefine) a macro.  Raises PtrError if the definition is bad
+        (a ``$param`` that is not one of its parameters, ``use`` in the body);
+        returns warnings."""
+        warnings = _validate(mdef)
+        name = mdef.name
+        old = self._defs.get(name)
+        if name in self._builtin:
+            if old == mdef:  # the same text again (use builtin.ptr): nothing changes
+                return warnings
+            warnings.append(PtrError(
+                f"this redefines the built-in macro {name}", mdef.pos, severity="warning",
+                hint=f"the built-in {name} is defined at {old.pos}; choose another name to keep it"))
+            self._builtin.discard(name)
+        self._defs[name] = mdef
+        return warnings
+
+    def __repr__(self) -> str:
+        return f"MacroTable({len(self._defs)} macros, {len(self._builtin)} built-in)"
+
+    def get(self, name: str) -> A.MacroDef | None:
+        return self._defs.get(name.upper())
+
+    def is_builtin(self, name: str) -> bool:
+        return name.upper() in self._builtin
+
+    def copy(self) -> "MacroTable":
+        return MacroTable(dict(self._defs), set(self._builtin))
+
+    def names(self) -> list[str]:
+        return sorted(self._defs)
+
+    def __contains__(self, name: str) -> bool:
+        return name.upper() in self._defs
+
+    # all-or-nothing support for the expander
+    def _state(self):
+        return dict(self._defs), set(self._builtin)
+
+    def _restore(self, state) -> None:
+        self._defs, self._builtin = dict(state[0]), set(state[1])
+
+
+def _params_used(node, out: list) -> None:
+    """Every Param inside ``node`` (and ``$x`` paths, as Params at the statement)."""
+    if isinstance(node, A.Param):
+        out.append(node)
+    elif isinstance(node, tuple):
+        for x in node:
+            _params_used(x, out)
+    elif isinstance(node, (A.Save, A.Load, A.Al)):
+        p = _path_param(node.path)
+        if p is not None:
+            out.append(A.Param(p, node.pos))
+    elif hasattr(node, "__dataclass_fields__"):
+        for name in node.__dataclass_fields__:
+            if name not in ("pos", "via"):
+                _params_used(getattr(node, name), out)
+
+
+_PATH_PARAM = re.compile(r"\$([A-Za-z][A-Za-z0-9_]*)")
+
+
+def _path_param(path: str | None) -> str | None:
+    """A path that is exactly ``$name`` is a parameter; returns NAME or None."""
+    m = _PATH_PARAM.fullmatch(path) if path else None
+    return m.group(1).upper() if m else None
+
+
+def _validate(mdef: A.MacroDef) -> list[PtrError]:
+    """Errors in a definition raise; returns warnings."""
+    used: list[A.Param] = []
+    for st in mdef.body:
+        if isinstance(st, A.Use):
+            raise PtrError("use cannot be inside a macro body", st.pos,
+                           hint="put use at the top of the file or library")
+        if isinstance(st, A.MacroDef):  # the parser cannot build this; a hand-made AST can
+            raise PtrError("a macro cannot be defined inside another macro", st.pos)
+        _params_used(st, used)
+    params = set(mdef.params)
+    for p in used:
+        if p.name not in params:
+            have = " ".join("$" + q.lower() for q in mdef.params) or "none"
+            raise PtrNameError(f"${p.name.lower()} is not a parameter of macro {mdef.name}", p.pos,
+                               hint=f"its parameters: {have}")
+    names = {p.name for p in used}
+    return [PtrError(f"parameter ${p.lower()} of macro {mdef.name} is never used", mdef.pos,
+                     severity="warning") for p in mdef.params if p not in names]
+
+
+@lru_cache(maxsize=1)
+def _builtin_defs() -> tuple:
+    f = library_folder() / "builtin.ptr"
+    program = parse(f.read_text(encoding="utf-8"), str(f))
+    return tuple(s for s in program.statements if isinstance(s, A.MacroDef))
+
+
+def builtin_table() -> MacroTable:
+    """A fresh table holding the built-in macros (setfid, record, dx dy dz, x y z)."""
+    t = MacroTable()
+    for d in _builtin_defs():
+        t._defs[d.name] = d
+        t._builtin.add(d.name)
+    return t
+
+
+# -- substitution --------------------------------------------------------------
+# What a parameter stands for, by where it is used.
+NUMBER, VALUE, NODE, NEWNAME, FRAME, PATH, ARG = (
+    "a number", "a value (a number or a node name)", "a node", "a new node's name",
+    "a scene frame", "a file name", "an argument")
+
+
+def _describe_arg(arg) -> str:
+    if isinstance(arg, A.Number):
+        v = arg.value
+        return f"the number {fmt_number(v) if math.isfinite(v) else '1e999' if v > 0 else '-1e999'}"
+    if isinstance(arg, A.Name):
+        return f"the name {arg.text}"
+    if isinstance(arg, A.Word):
+        return f'the text "{arg.text}"'
+    return "a parameter"
+
+
+class _Subst:
+    """Replaces the parameters of one call's macro body."""
+
+    __slots__ = ("mdef", "call", "env")
+
+    def __init__(self, mdef: A.MacroDef, call: A.MacroCall, env: dict):
+        self.mdef, self.call, self.env = mdef, call, env
+
+    def _wrong(self, p: A.Param, arg, kind: str) -> PtrError:
+        return PtrError(
+            f"macro {self.mdef.name}: parameter ${p.name.lower()} stands for {kind} here, "
+            f"but the argument is {_describe_arg(arg)}",
+            getattr(arg, "pos", self.call.pos), via=self.call.via,
+            hint=f"${p.name.lower()} is used at {p.pos}")
+
+    def param(self, p: A.Param, kind: str):
+        try:
+            arg = self.env[p.name]
+        except KeyError:
+            raise PtrNameError(f"${p.name.lower()} is not a parameter of macro {self.mdef.name}",
+                               p.pos, via=self.call.via) from None
+        if kind == ARG:
+            return replace(arg, pos=p.pos)
+        if isinstance(arg, A.Number):
+            if kind in (NUMBER, VALUE):
+                return A.Number(arg.value, p.pos)
+        elif isinstance(arg, A.Name):
+            if kind in (VALUE, NODE):
+                return A.Name(arg.parts, p.pos)
+            if kind == NEWNAME:
+                if len(arg.parts) == 1:
+                    return arg.parts[0]
+                raise PtrError(f"macro {self.mdef.name}: parameter ${p.name.lower()} is a new "
+                               f"node's name, which cannot contain '.' ({arg.text})",
+                               arg.pos, via=self.call.via, hint=f"${p.name.lower()} is used at {p.pos}")
+            if kind == FRAME:
+                if len(arg.parts) == 1:
+                    return arg.parts[0].lower()
+                raise PtrError("scene frames are written with '::' "
+                               f"({'::'.join(arg.parts).lower()})", arg.pos, via=self.call.via)
+            if kind == PATH:
+                return arg.text.lower()
+        elif isinstance(arg, A.Word):
+            if kind == FRAME:
+                return arg.text.lower()
+            if kind == PATH:
+                return arg.text
+        elif isinstance(arg, A.Param):  # a top-level call given $x: no macro to take it from
+            raise PtrError(f"${arg.name.lower()} is a macro parameter, outside a macro", arg.pos,
+                           via=self.call.via)
+        raise self._wrong(p, arg, kind)
+
+    def atom(self, a):
+        return self.param(a, NUMBER) if isinstance(a, A.Param) else a
+
+    def value(self, v, kind=VALUE):
+        t = type(v)
+        if t is A.Param:
+            return self.param(v, kind)
+        if t is A.VectorLit:
+            return replace(v, x=self.atom(v.x), y=self.atom(v.y), z=self.atom(v.z))
+        if t is A.TransLit:
+            return replace(v, w=self.atom(v.w), theta=self.atom(v.theta), phi=self.atom(v.phi),
+                           x=self.atom(v.x), y=self.atom(v.y), z=self.atom(v.z))
+        if t is A.RelLoc or t is A.AbsLoc:
+            if type(v.spec) is A.Param:
+                return replace(v, spec=self.param(v.spec, NODE))
+        return v
+
+    def path(self, st, path):
+        p = _path_param(path)
+        if p is None:
+            return path
+        return self.param(A.Param(p, st.pos), PATH)
+
+    def stmt(self, st):
+        t = type(st)
+        if t is A.Assign or t is A.Print:
+            return replace(st, source=self.value(st.source))
+        if t is A.Store:
+            return replace(st, dest=self.value(st.dest, NODE), source=self.value(st.source))
+        if t is A.New:
+            return replace(st, name=self.param(st.name, NEWNAME)) if type(st.name) is A.Param else st
+        if t is A.Kill or t is A.Copy or t is A.Show:
+            return replace(st, spec=self.param(st.spec, NODE)) if type(st.spec) is A.Param else st
+        if t is A.Edit:
+            return replace(st, lhs=self.value(st.lhs, NODE))
+        if t is A.Set:
+            return replace(st, value=self.param(st.value, NUMBER)) \
+                if type(st.value) is A.Param else st
+        if t is A.HandTouch:
+            frame = self.param(st.frame, FRAME) if type(st.frame) is A.Param else st.frame
+            off = self.value(st.offset) if st.offset is not None else None
+            return replace(st, frame=frame, offset=off)
+        if t is A.HandJoints:
+            return replace(st, values=tuple(self.atom(a) for a in st.values))
+        if t is A.HandBend:
+            return replace(st, offset=self.value(st.offset))
+        if t is A.Save or t is A.Load or t is A.Al:
+            return replace(st, path=self.path(st, st.path))
+        if t is A.MacroCall:
+            return replace(st, args=tuple(self.param(a, ARG) if type(a) is A.Param else a
+                                          for a in st.args))
+        return st
+
+
+_FIELDS: dict = {}
+
+
+def _with_via(st, via: tuple):
+    """``replace(st, via=via)``, without the generic machinery: this is the hot path of
+    expansion (every statement of every call), and the fields are already valid."""
+    cls = type(st)
+    names = _FIELDS.get(cls)
+    if names is None:
+        names = _FIELDS[cls] = tuple(f for f in cls.__dataclass_fields__ if f != "via")
+    new = object.__new__(cls)
+    for n in names:
+        object.__setattr__(new, n, getattr(st, n))
+    object.__setattr__(new, "via", via)
+    return new
+
+
+# -- the expander --------------------------------------------------------------
+class _TooBig(Exception):
+    """One call expands to more than MAX_STATEMENTS statements."""
+
+
+class Expander:
+    """Expands statements against a macro table (which ``define`` and ``use`` change)."""
+
+    def __init__(self, table: MacroTable, search_path: Sequence[Path] = (),
+                 warn: Callable[[PtrError], None] | None = None):
+        self.table = table
+        self.search_path = [Path(p) for p in search_path]
+        self.warn = warn or (lambda e: None)
+        self._loaded: set[str] = set()
+        self._pending: list[PtrError] | None = None
+
+    # -- public ---------------------------------------------------------------
+    def expand(self, stmt, base_dir: Path | None) -> list:
+        """The primitive statements ``stmt`` stands for (raises PtrError)."""
+        t = type(stmt)
+        if t is A.MacroCall:
+            out: list = []
+            try:
+                self._call(stmt, (), out)
+            except _TooBig:
+                raise PtrError(f"this call of {stmt.name} expands to more than "
+                               f"{MAX_STATEMENTS:,} statements", stmt.pos, via=stmt.via,
+                               hint="a macro that calls others many times over multiplies") from None
+            return out
+        if t is A.MacroDef or t is A.Use:
+            state, loaded = self.table._state(), set(self._loaded)
+            self._pending = []
+            try:
+                if t is A.MacroDef:
+                    self._define(stmt)
+                else:
+                    self._use(stmt, base_dir, ())
+            except BaseException:
+                self.table._restore(state)
+                self._loaded = loaded
+                self._pending = None
+                raise
+            pending, self._pending = self._pending, None
+            for w in pending:
+                self.warn(w)
+            return []
+        return [stmt]
+
+    # -- definitions and libraries ---------------------------------------------
+    def _define(self, mdef: A.MacroDef) -> None:
+        for w in self.table.define(mdef):
+            self._pending.append(w)
+
+    def _candidates(self, rel: str, base_dir: Path | None):
+        """(places searched, [(key, display name, reader)])"""
+        p = Path(os.path.expanduser(rel))
+        places, found = [], []
+        if p.is_absolute():
+            places.append(str(p.parent))
+            if p.is_file():
+                found.append((str(p.resolve()), str(p), p))
+            return places, found
+        dirs = [base_dir if base_dir is not None else Path.cwd()] + list(self.search_path)
+        for d in dirs:
+            places.append(str(d))
+            q = Path(d) / p
+            if q.is_file():
+                found.append((str(q.resolve()), str(q), q))
+        places.append("the built-in library")
+        lib = library_folder()
+        try:
+            q = lib.joinpath(*p.parts)
+            if q.is_file():
+                found.append((str(q), str(q), q))
+        except (OSError, ValueError):  # pragma: no cover - an odd path inside a zip
+            pass
+        return places, found
+
+    def _use(self, use: A.Use, base_dir: Path | None, chain: tuple) -> None:
+        places, found = self._candidates(use.path, base_dir)
+        if not found:
+            raise PtrNameError(f"cannot find the library {use.path}", use.pos, via=use.via,
+                               hint="looked in: " + ", ".join(places))
+        key, shown, f = found[0]
+        names = [c[1] for c in chain]
+        if key in [c[0] for c in chain]:
+            cycle = " → ".join(names[[c[0] for c in chain].index(key):] + [shown])
+            raise PtrError(f"use makes a cycle: {cycle}", use.pos, via=use.via,
+                           hint="a library cannot use itself, directly or through others")
+        if key in self._loaded:
+            return
+        try:
+            text = f.read_bytes().decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise PtrError(f"cannot read the library {shown}: it is not UTF-8 text "
+                           f"(byte {e.start})", use.pos, via=use.via) from None
+        except OSError as e:
+            raise PtrError(f"cannot read the library {shown}: {e.strerror or e}", use.pos,
+                           via=use.via) from None
+        try:
+            program = parse(text, shown)
+        except PtrSyntaxError as e:
+            if not e.hint:
+                e.hint = f"in the library loaded by use at {use.pos}"
+            raise
+        here = Path(shown).parent if isinstance(f, Path) else None
+        chain = chain + ((key, shown),)
+        for st in program.statements:
+            if isinstance(st, A.MacroDef):
+                try:
+                    self._define(st)
+                except PtrError as e:
+                    if not e.hint:
+                        e.hint = f"in the library loaded by use at {use.pos}"
+                    raise
+            elif isinstance(st, A.Use):
+                self._use(st, here, chain)
+            else:
+                what = type(st).__name__.lower()
+                if isinstance(st, A.MacroCall):
+                    what = f"a call of {st.name}"
+                raise PtrError(f"a library may hold only macro definitions and use; "
+                               f"this is {_article(what)}", st.pos,
+                               hint=f"{shown} is loaded by use at {use.pos}")
+        self._loaded.add(key)
+
+    # -- calls ----------------------------------------------------------------
+    def _call(self, call: A.MacroCall, active: tuple, out: list) -> None:
+        mdef = self.table.get(call.name)
+        if mdef is None:
+            raise self._unknown(call)
+        if call.name in active:
+            cycle = " → ".join(active[active.index(call.name):] + (call.name,))
+            raise PtrError(f"macro {call.name} calls itself ({cycle}); recursion is not allowed",
+                           call.pos, via=call.via)
+        if len(call.args) != len(mdef.params):
+            want = len(mdef.params)
+            params = " ".join("$" + p.lower() for p in mdef.params)
+            raise PtrError(
+                f"macro {call.name} takes {want} argument{'s' if want != 1 else ''}"
+                f"{' (' + params + ')' if params else ''}, got {len(call.args)}",
+                call.pos, via=call.via, hint=f"{call.name} is defined at {mdef.pos}")
+        via = (call.pos,) + call.via
+        if len(active) >= MAX_DEPTH:
+            raise PtrError(f"macros are nested more than {MAX_DEPTH} deep here", call.pos,
+                           via=call.via)
+        sub = _Subst(mdef, call, dict(zip(mdef.params, call.args))) if mdef.params else None
+        inner = active + (call.name,)
+        for st in mdef.body:
+            if sub is not None:
+                st = sub.stmt(st)
+            st = _with_via(st, via)
+            if type(st) is A.MacroCall:
+                self._call(st, inner, out)
+                if len(out) > MAX_STATEMENTS:
+                    raise _TooBig()
+            else:
+                out.append(st)
+
+    def _unknown(self, call: A.MacroCall) -> PtrNameError:
+        names = self.table.names()
+        close = difflib.get_close_matches(call.name, names, n=3, cutoff=0.6)
+        close_words = difflib.get_close_matches(call.name.lower(), sorted(RESERVED), n=2,
+                                                cutoff=0.75)
+        hints = [c.lower() for c in close] + close_words
+        if hints:
+            hint = "did you mean " + " or ".join(dict.fromkeys(hints)) + "?"
+        else:
+            hint = "known macros: " + " ".join(n.lower() for n in names)
+        return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
+                            via=call.via, hint=hint)
+
+
+def _article(what: str) -> str:
+    return ("an " if what[:1] in "aeiou" else "a ") + what
