@@ -40,6 +40,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--keep-going", action="store_true", help="report an error and go on")
     r.add_argument("--al", metavar="OUT.al", help="write the final tree's AL declarations here")
     r.add_argument("--save", metavar="OUT.json", help="save the final tree (the whole model) here")
+    r.add_argument("--no-check", action="store_true",
+                   help="do not check the script before running it (see ptr check)")
     arm_opts(r)
 
     c = sub.add_parser("check", help="check scripts without running them",
@@ -147,6 +149,24 @@ def _cmd_run(args) -> int:
             print(f"ptr run: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
             return 2
         name, base = str(path), path.resolve().parent
+    from pointing.lang.parser import parse
+    try:
+        program = parse(text, name)
+    except PtrError as e:
+        print(e.render(), file=sys.stderr)
+        return 1
+    checked = not (args.no_check or args.keep_going)
+    if checked:
+        # Find the mistakes that any run would meet before the arm moves at all.
+        from pointing.lang.checker import check_program
+        problems = check_program(program, base_dir=base, search_path=[Path(d) for d in args.lib])
+        for p in problems:
+            print(p.render(), file=sys.stderr)
+        errs = [p for p in problems if p.severity == "error"]
+        if errs:
+            print(f"{name}: {len(errs)} error{'s' if len(errs) != 1 else ''} found by the check; "
+                  "nothing was run (--no-check runs it anyway)", file=sys.stderr)
+            return 1
     from pointing.runtime.session import Session
 
     def out(text: str) -> None:
@@ -169,9 +189,9 @@ def _cmd_run(args) -> int:
             print(f"ptr run: cannot load the scene: {e}", file=sys.stderr)
             return 2
         raise
-    errors = session.run_text(text, name, keep_going=args.keep_going, on_error=on_error)
+    errors = session.run_program(program, keep_going=args.keep_going, on_error=on_error)
     leftover = len(session.queue)
-    if leftover:
+    if leftover and not checked:
         print(f"{name}: warning: {leftover} hand action(s) queued but never carried out "
               "(no free or joy after them)", file=sys.stderr)
     from pointing.lang import ast as A

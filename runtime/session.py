@@ -167,6 +167,15 @@ class Session:
         except PtrError as e:
             on_error(e)
             return 1
+        return self.run_program(program, keep_going=keep_going, on_error=on_error,
+                                on_statement=on_statement)
+
+    def run_program(self, program: A.Program, *, keep_going: bool = False,
+                    on_error: Callable[[PtrError], None] | None = None,
+                    on_statement: Callable[[object], None] | None = None) -> int:
+        """Run a parsed program's statements in order; returns the number of errors."""
+        on_error = on_error or (lambda e: print(e.render(), file=sys.stderr))
+        name = program.source.name if program.source is not None else "<input>"
         base = Path(name).resolve().parent if name not in ("<input>", "<stdin>", "-") else self.base_dir
         errors = 0
         for stmt in program.statements:
