@@ -107,7 +107,10 @@ class PtrError(Exception):
 
 
 class PtrSyntaxError(PtrError):
-    """Text that does not parse."""
+    """Text that does not parse.  ``incomplete`` is True when the text only stops too
+    soon (an unfinished macro block or ``{`` comment): more lines could complete it."""
+
+    incomplete: bool = False
 
 
 class PtrTypeError(PtrError):

@@ -378,8 +378,10 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
     if isinstance(e, UnexpectedCharacters):
         ch = source.text[e.pos_in_stream] if e.pos_in_stream < len(source.text) else ""
         if ch == "{":
-            return PtrSyntaxError("this { comment is never closed", Pos(source, line, col),
-                                  hint="close it with }")
+            err = PtrSyntaxError("this { comment is never closed", Pos(source, line, col),
+                                 hint="close it with }")
+            err.incomplete = True
+            return err
         exp = _expected_words(e.allowed or ())
         msg = f"unexpected character {ch!r}"
         return PtrSyntaxError(msg + (f"; expected {exp}" if exp else ""), Pos(source, line, col))
@@ -394,10 +396,14 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
         if tok.type in ("NUMBER",) and "ARROW" in (e.expected or ()):
             hint = "a value is pushed with ← (a:←3.14); a leading '-' is part of the number"
         msg = f"unexpected {_describe(tok)}" + (f"; expected {exp}" if exp else "")
-        return PtrSyntaxError(msg, Pos(source, line, col), hint=hint)
+        err = PtrSyntaxError(msg, Pos(source, line, col), hint=hint)
+        err.incomplete = tok.type == "$END"
+        return err
     if isinstance(e, UnexpectedEOF):
         line, col = _end_pos(source)
-        return PtrSyntaxError("unexpected end of input", Pos(source, line, col))
+        err = PtrSyntaxError("unexpected end of input", Pos(source, line, col))
+        err.incomplete = True
+        return err
     return PtrSyntaxError(str(e).splitlines()[0], Pos(source, line, col))
 
 

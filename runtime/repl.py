@@ -60,8 +60,7 @@ JOG_DEFAULT = 3
 # -- parsing helpers -------------------------------------------------------------
 def needs_more(err: PtrError) -> bool:
     """True if a syntax error only says the text stops too soon: read another line."""
-    msg = err.message
-    return msg.startswith("unexpected end of input") or msg.startswith("this { comment is never closed")
+    return bool(getattr(err, "incomplete", False))
 
 
 def _line_starts(text: str) -> list[int]:
