@@ -139,3 +139,30 @@ def test_save_then_load_round_trip(tmp_path, cmds):
     a = [(n.pname, d, n.how, n.xf) for n, d in w.walk(w.root) if n is w.root or not n.flags & SYSTEM]
     b = [(n.pname, d, n.how, n.xf) for n, d in w2.walk(w2.root)]
     assert a == b
+
+
+GOLDEN = __import__("pathlib").Path(__file__).parent / "golden"
+
+
+def test_load_an_al_file_into_world(tmp_path, monkeypatch):
+    monkeypatch.chdir(GOLDEN)
+    r = Run()
+    r("load memo_rearranged.al")
+    assert r.cur("N") == "WORLD"
+    tops = {s[0]: s[1] for s in r.shape()[1][2:]}
+    assert tops["+BRACKET"] == [("*BORE", []), ("*HANDLE", [])]
+    assert tops["+BEAM"] == [("*BORE", [])]
+    assert "+BOLT" in tops
+    from pointing.lang.values import Trans
+    assert r.node("bracket.bore").xf.typeout() == "T 180 180 0 5.1 2 0"
+    assert r.s.world.abs_loc(r.node("beam")) == Trans.from_angles(0, 0, 0, 10, 60, 0)
+
+
+def test_load_bad_al_reports_its_place_and_changes_nothing(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bad.al").write_text("FRAME a;\nAFFIX a TO b RIGIDLY AT TRANS(NILROT,NILVEC;\n")
+    r = Run()
+    before = r.shape()
+    e = r.fails("load bad.al")
+    assert e.pos.file == "bad.al" and e.pos.line == 2
+    assert r.shape() == before
