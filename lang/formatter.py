@@ -35,7 +35,7 @@ import math
 import re
 
 from . import ast as A
-from .values import fmt_number
+from .numbers import fmt_number
 
 __all__ = ["format_program", "format_statement", "format_value"]
 

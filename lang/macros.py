@@ -44,7 +44,7 @@ from typing import Callable, Sequence
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
-from .values import fmt_number
+from .numbers import fmt_number
 
 __all__ = ["MacroTable", "Expander", "builtin_table", "library_folder"]
 

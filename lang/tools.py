@@ -24,7 +24,6 @@ import sys
 from pathlib import Path
 from typing import Sequence, TextIO
 
-from .checker import check_text
 from .errors import PtrError
 from .formatter import format_program
 from .parser import parse
@@ -75,6 +74,7 @@ def _plural(n: int, word: str) -> str:
 def cmd_check(paths: Sequence[str], *, stdout: TextIO, stderr: TextIO, stdin=None,
               search_path: Sequence[Path] = ()) -> int:
     """``ptr check``: 0 no errors, 1 errors, 2 an unreadable file."""
+    from .checker import check_text  # here, so that ptr fmt need not load it (nor numpy)
     errors = warnings = files = unreadable = 0
     for path in paths:
         try:

@@ -256,11 +256,7 @@ class World:
             if scope is self.root:
                 found = list(itertools.islice(bucket.values(), 12))
             else:
-                for cand in bucket.values():
-                    if self.is_ancestor(scope, cand):
-                        found.append(cand)
-                        if len(found) > 11:
-                            break
+                found = self._search_under(name, scope, bucket)
         if len(found) == 1:
             return found[0]
         where = self.path(scope)
@@ -277,6 +273,29 @@ class World:
             f"{shown} is ambiguous under {where}: it could be {cands}",
             hint="name an ancestor whose subtree holds only one (as in bracket.bore), "
                  "set P: to a subtree, or move a cursor there")
+
+    def _search_under(self, name: str, scope: Node, bucket: dict) -> list[Node]:
+        """Up to 12 nodes called ``name`` in the subtree of ``scope``.  Costs the smaller
+        of the subtree's size and the number of nodes of that name: a walk of the
+        subtree that gives up after len(bucket) nodes, else a check of each candidate."""
+        limit = len(bucket)
+        found: list[Node] = []
+        for seen, (n, _) in enumerate(self.walk(scope)):
+            if seen > limit:
+                break
+            if n.pname == name:
+                found.append(n)
+                if len(found) > 11:
+                    return found
+        else:
+            return found
+        found = []
+        for cand in bucket.values():
+            if self.is_ancestor(scope, cand):
+                found.append(cand)
+                if len(found) > 11:
+                    break
+        return found
 
     # -- the memo's editing algorithms ----------------------------------------
     def set_xf(self, node: Node, xf: Trans) -> None:

@@ -21,6 +21,8 @@ from typing import Union
 
 import numpy as np
 
+from .numbers import fmt_number
+
 __all__ = ["Scalar", "Vector", "Trans", "Value", "fmt_number", "rot_x", "rot_y", "rot_z",
            "sind", "cosd", "type_name", "ValueError_", "binary", "unary", "construct",
            "distance", "IDENTITY"]
@@ -28,22 +30,6 @@ __all__ = ["Scalar", "Vector", "Trans", "Value", "fmt_number", "rot_x", "rot_y",
 
 class ValueError_(Exception):
     """An arithmetic operation that is undefined for its operands (the caller adds a position)."""
-
-
-def fmt_number(x: float, digits: int | None = None) -> str:
-    """Shortest decimal text that reads back to ``x`` (``digits``: round first)."""
-    x = float(x)
-    if digits is not None:
-        x = round(x, digits)
-    if x == 0.0:
-        return "0"
-    if x == int(x) and abs(x) < 1e15:
-        return str(int(x))
-    text = repr(x)
-    if "e" in text:
-        mant, exp = text.split("e")
-        return f"{mant}e{int(exp)}"
-    return text
 
 
 def sind(deg: float) -> float:

@@ -568,19 +568,22 @@ class Workcell:
     def solve_ik(self, target_pose, seed=None) -> np.ndarray:
         """Joints that put ARM (DH frame 6) at `target_pose` (4x4, world), inside the limits.
 
-        Damped least squares on the Jacobian from `seed` (default: the current joints); if
-        that fails, the closed-form solutions nearest the seed; then seeded random restarts.
+        The closed-form solution nearest `seed` (default: the current joints), Newton-polished;
+        if there is none, damped least squares on the Jacobian from the seed, then seeded
+        random restarts.
         Accurate to 1e-6 inch and 1e-4 degree.  ArmError("unreachable: ...") otherwise.
         """
         target = _as_pose(target_pose)
         seed = self._q if seed is None else _as_vector(seed, 6, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
-        q, ok, best = self._dls(target, seed, 40)
-        if not ok:
-            sols = self._analytic(target, seed)
-            if sols:
-                q, ok = sols[0], True
-            else:
+        # The closed-form solutions first (about 0.35 ms, nearest the seed first); damped
+        # least squares and restarts only if there are none (singular or odd targets).
+        sols = self._analytic(target, seed)
+        if sols:
+            q, ok, best = sols[0], True, (0.0, 0.0)
+        else:
+            q, ok, best = self._dls(target, seed, 40)
+            if not ok:
                 rng = np.random.default_rng(274)
                 for _ in range(12):
                     start = rng.uniform(self._lower, self._upper)

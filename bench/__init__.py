@@ -1,0 +1,15 @@
+"""The benchmark suite of the pointing system: ``python -m bench`` from the checkout.
+
+Each group measures a few figures in one run and sets each beside its target (or the
+reference it is compared with).  The figures are information, not tests: a figure that
+misses its target is marked, but the run still exits 0; only a benchmark that crashes makes
+the exit status non-zero.  See docs/benchmarks.md for what each figure means and how it is
+measured.
+
+Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (start-up time of
+``ptr check``/``fmt``/``run``), ``editor`` (editor and arithmetic statements on big trees),
+``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
+(pointing accuracy of record×3 + construct beside theory).
+"""
+
+GROUPS = ("lang", "startup", "editor", "al", "ik", "accuracy")

@@ -1,0 +1,205 @@
+"""Inverse kinematics: ours (``Workcell.solve_ik``) beside Drake's ``InverseKinematics`` + SNOPT.
+
+Targets: ARM (DH frame 6, the body frame ``link6`` of the model instance ``stanford_arm``) at
+the forward kinematics of random joint values inside the limits (reachable by construction;
+collisions are not looked at).  Two seeds per target, the same for every solver:
+
+* near: the true joints perturbed by N(0, 5°) on the revolute joints and N(0, 2 cm) on d3,
+  clipped to the limits (the previous pose, as when the arm moves a little);
+* far: random joints inside the limits.
+
+Drake is run two ways, both with SNOPT at major feasibility and optimality tolerances 1e-8 and
+the joint limits as bounds, from the same seed and with no restarts:
+
+* constraints (the standard formulation): ``AddPositionConstraint`` (a box about the target
+  for the origin of ``link6``, ±2.54e-8/√3 m on each axis, so that every point of it is within
+  1e-6 inch = 2.54e-8 m of the target) and ``AddOrientationConstraint`` (1e-4°);
+* costs: ``AddPositionCost`` (weight I, per m²) and ``AddOrientationCost`` (weight 1), no
+  constraints: SNOPT minimises the pose error.
+
+A solve counts as a success only if it is verified: the plant's FK of the joints is within
+2.54e-8 m and 1e-4° of the target, and the joints are inside the limits.  Times are wall
+times of the whole call (for Drake: building the program and solving; the solve alone is kept
+in the JSON), over every target, failed ones too.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .common import Figure, clock, median, percentile
+
+POS_TOL = 1e-6 * 0.0254          # m
+ANG_TOL_DEG = 1e-4               # degrees
+SNOPT_TOL = 1e-8
+NEAR_REV = math.radians(5.0)     # rad, one sigma
+NEAR_PRI = 0.02                  # m, one sigma
+
+
+def _angle_deg(R: np.ndarray) -> float:
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return math.degrees(math.atan2(0.5 * float(np.linalg.norm(w)), 0.5 * (float(np.trace(R)) - 1.0)))
+
+
+class _Drake:
+    def __init__(self, cell):
+        from pydrake.math import RotationMatrix
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+        from pydrake.solvers import SnoptSolver, SolverOptions
+
+        self.IK, self.Rot = InverseKinematics, RotationMatrix
+        self.plant = cell.plant
+        arm = self.plant.GetModelInstanceByName("stanford_arm")
+        self.link6 = self.plant.GetFrameByName("link6", arm)
+        self.world = self.plant.world_frame()
+        self.snopt = SnoptSolver()
+        if not self.snopt.available() or not self.snopt.enabled():
+            raise RuntimeError("SNOPT is not available in this Drake")
+        self.options = SolverOptions()
+        sid = self.snopt.solver_id()
+        self.options.SetOption(sid, "Major feasibility tolerance", SNOPT_TOL)
+        self.options.SetOption(sid, "Major optimality tolerance", SNOPT_TOL)
+
+    def solve(self, T: np.ndarray, seed: np.ndarray, kind: str):
+        """(joints, SNOPT's success flag, seconds of the solve alone)."""
+        ik = self.IK(self.plant, with_joint_limits=True)
+        p, R = T[:3, 3], self.Rot(T[:3, :3])
+        zero = np.zeros(3)
+        if kind == "constraints":
+            box = POS_TOL / math.sqrt(3.0)
+            ik.AddPositionConstraint(self.link6, zero, self.world, p - box, p + box)
+            ik.AddOrientationConstraint(self.world, R, self.link6, self.Rot(),
+                                        math.radians(ANG_TOL_DEG))
+        else:
+            ik.AddPositionCost(self.world, p, self.link6, zero, np.eye(3))
+            ik.AddOrientationCost(self.world, R, self.link6, self.Rot(), 1.0)
+        prog = ik.get_mutable_prog()
+        prog.SetInitialGuess(ik.q(), seed)
+        t = clock()
+        result = self.snopt.Solve(prog, seed, self.options)
+        t_solve = clock() - t
+        return result.GetSolution(ik.q()), bool(result.is_success()), t_solve
+
+
+def ik(quick: bool, log) -> list[Figure]:
+    from pointing.runtime.arm import ArmError, Workcell
+
+    n = 50 if quick else 500
+    t = clock()
+    cell = Workcell()
+    log(f"  Workcell() built in {clock() - t:.2f} s")
+    drake = _Drake(cell)
+    lo, hi = cell.joint_limits
+    rng = np.random.default_rng(500)
+
+    def verified(q, T) -> tuple[bool, float, float]:
+        if q is None or not np.all(np.isfinite(q)):
+            return False, math.inf, math.inf
+        A = cell.arm_pose(q)
+        ep = float(np.linalg.norm(A[:3, 3] - T[:3, 3]))
+        ea = _angle_deg(T[:3, :3].T @ A[:3, :3])
+        inside = bool(np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12))
+        return (ep <= POS_TOL and ea <= ANG_TOL_DEG and inside), ep, ea
+
+    # warm up every solver once (Drake's first solve loads SNOPT)
+    q0 = rng.uniform(lo, hi)
+    T0 = cell.arm_pose(q0)
+    cell.solve_ik(T0, seed=q0)
+    for kind in ("constraints", "costs"):
+        drake.solve(T0, q0, kind)
+
+    solvers = ("ours", "drake-constraints", "drake-costs")
+    figs = []
+    for mode in ("near", "far"):
+        rec = {s: {"t": [], "ok": 0, "reported": 0, "solve_t": [], "pos": [], "ang": [],
+                   "good": []} for s in solvers}
+        for _ in range(n):
+            q_true = rng.uniform(lo, hi)
+            T = cell.arm_pose(q_true)
+            if mode == "near":
+                noise = np.r_[rng.normal(0, NEAR_REV, 2), rng.normal(0, NEAR_PRI),
+                              rng.normal(0, NEAR_REV, 3)]
+                seed = np.clip(q_true + noise, lo, hi)
+            else:
+                seed = rng.uniform(lo, hi)
+            # ours
+            t = clock()
+            try:
+                q = cell.solve_ik(T, seed=seed)
+                reported = True
+            except ArmError:
+                q, reported = None, False
+            dt = clock() - t
+            r = rec["ours"]
+            r["t"].append(dt)
+            r["reported"] += reported
+            good, ep, ea = verified(q, T)
+            r["ok"] += good
+            r["good"].append(good)
+            r["pos"].append(ep)
+            r["ang"].append(ea)
+            # Drake, both ways
+            for kind in ("constraints", "costs"):
+                t = clock()
+                qd, success, t_solve = drake.solve(T, seed, kind)
+                dt = clock() - t
+                r = rec["drake-" + kind]
+                r["t"].append(dt)
+                r["solve_t"].append(t_solve)
+                r["reported"] += success
+                good, ep, ea = verified(qd, T)
+                r["ok"] += good
+                r["good"].append(good)
+                r["pos"].append(ep)
+                r["ang"].append(ea)
+        for s in solvers:
+            r = rec[s]
+            r["median_ms"] = median(r["t"]) * 1e3
+            r["p90_ms"] = percentile(r["t"], 90) * 1e3
+            r["median_pos_err_m"] = median(r["pos"])
+            r["median_ang_err_deg"] = median(r["ang"])
+            log(f"  IK {mode} seed, {s}: verified {r['ok']}/{n} (solver said success "
+                f"{r['reported']}), median {r['median_ms']:.2f} ms, 90th pct {r['p90_ms']:.2f} ms, "
+                f"median error {r['median_pos_err_m']:.1e} m {r['median_ang_err_deg']:.1e}°"
+                + (f", solve alone median {median(r['solve_t']) * 1e3:.2f} ms" if r["solve_t"] else ""))
+        ours = rec["ours"]
+        dr = [rec["drake-constraints"], rec["drake-costs"]]
+        paired_rows = []
+        for kind, d in zip(("constraints", "costs"), dr):
+            both = [i for i in range(n) if ours["good"][i] and d["good"][i]]
+            if both:
+                d["paired"] = {"targets": len(both),
+                               "ours_median_ms": median([ours["t"][i] for i in both]) * 1e3,
+                               "drake_median_ms": median([d["t"][i] for i in both]) * 1e3}
+                log(f"  IK {mode} seed, on the {len(both)} targets both ours and Drake {kind} "
+                    f"solved: ours median {d['paired']['ours_median_ms']:.2f} ms, Drake "
+                    f"{d['paired']['drake_median_ms']:.2f} ms")
+                pair = d["paired"]
+                paired_rows.append(Figure(
+                    "ik", f"IK {mode} seed, ours on the targets Drake {kind} solved: median (ms)",
+                    pair["ours_median_ms"], "ms", None, fmt="{:.2f}",
+                    shown_target=f"(Drake {pair['drake_median_ms']:.2f}, same {len(both)})"))
+        best_ok = max(d["ok"] for d in dr)
+        # the Drake run to beat on time: the one that solved more (ties: the faster)
+        best = max(dr, key=lambda d: (d["ok"], -d["median_ms"]))
+        bname = "constraints" if best is dr[0] else "costs"
+        fmt_n = "{:,.0f}/" + f"{n:,}"
+        figs.append(Figure("ik", f"IK {mode} seed, ours: solved", ours["ok"], "", (">=", best_ok),
+                           fmt=fmt_n, shown_target=f">= {best_ok}/{n} (best Drake)",
+                           extra={k: v for k, v in ours.items() if k not in ("pos", "ang", "good")}))
+        for key, word in (("median_ms", "median"), ("p90_ms", "90th pct")):
+            figs.append(Figure("ik", f"IK {mode} seed, ours: {word} (ms)", ours[key], "ms",
+                               ("<", best[key]), fmt="{:.2f}",
+                               shown_target=f"< {best[key]:.2f} (Drake {bname})"))
+        for kind, d in zip(("constraints", "costs"), dr):
+            extra = {k: v for k, v in d.items() if k not in ("pos", "ang", "good")}
+            extra["solve_median_ms"] = median(d["solve_t"]) * 1e3
+            figs.append(Figure("ik", f"IK {mode} seed, Drake SNOPT {kind}: solved", d["ok"], "",
+                               None, fmt=fmt_n, shown_target=f"(said success {d['reported']})",
+                               extra=extra))
+            figs.append(Figure("ik", f"IK {mode} seed, Drake SNOPT {kind}: median (ms)",
+                               d["median_ms"], "ms", None, fmt="{:.2f}",
+                               shown_target=f"(90th pct {d['p90_ms']:.2f})"))
+        figs += paired_rows
+    return figs
