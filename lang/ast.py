@@ -18,6 +18,7 @@ from typing import Union
 from .errors import NOWHERE, Pos
 
 CURSORS = "NDPRMTK"
+SYSTEM_NAMES = ("WORLD", "FIDUCIAL", "ARM", "POINTER")  # the system's own nodes
 STACKS = "ABO"
 REGISTERS = CURSORS + STACKS
 

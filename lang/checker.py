@@ -36,8 +36,8 @@ from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrSyntaxError, Ptr
 from .macros import Expander, MacroTable, builtin_table
 from .parser import parse
 from .registers import START, resolve
-from .tree import SYSTEM_NAMES
-from .values import Scalar, Trans, ValueError_, Vector, binary, construct, unary
+from .ast import SYSTEM_NAMES
+from .typetable import BINARY, CONSTRUCT, UNARY
 
 __all__ = ["check_program", "check_text"]
 
@@ -50,38 +50,7 @@ OP_SHOWN = {"neg": "--"}
 NO_STORE = ("WORLD", "ARM")
 
 
-# -- the operator table, by types ----------------------------------------------
-def _type_tables():
-    """(op, kind, kind) → result kind or error message, from the values module itself."""
-    reps = {SCALAR: Scalar(2.0), VECTOR: Vector(1.0, 2.0, 3.0),
-            TRANS: Trans.from_angles(10.0, 20.0, 30.0, 1.0, 2.0, 3.0)}
-    bin_t, un_t, con_t = {}, {}, {}
-    for op in A.BINARY_OPS:
-        for ka in KINDS:
-            for kb in KINDS:
-                try:
-                    bin_t[op, ka, kb] = binary(op, reps[ka], reps[kb]).kind
-                except ValueError_ as e:
-                    bin_t[op, ka, kb] = ValueError_(str(e))
-    for op in A.UNARY_OPS:
-        for k in KINDS:
-            try:
-                un_t[op, k] = unary(op, reps[k]).kind
-            except ValueError_ as e:
-                un_t[op, k] = ValueError_(str(e))
-    points = (Vector(0.0, 0.0, 0.0), Vector(0.0, 0.0, 1.0), Vector(1.0, 0.0, 0.0))
-    for k2 in KINDS:
-        for k1 in KINDS:
-            for k0 in KINDS:
-                args = [points[i] if k == VECTOR else reps[k] for i, k in enumerate((k2, k1, k0))]
-                try:
-                    con_t[k2, k1, k0] = construct(*args).kind
-                except ValueError_ as e:
-                    con_t[k2, k1, k0] = ValueError_(str(e))
-    return bin_t, un_t, con_t
-
-
-BINARY, UNARY, CONSTRUCT = _type_tables()
+# -- the operator table, by types: written out in typetable.py (no numpy) ----------
 
 
 class _Fail(Exception):
@@ -317,23 +286,23 @@ class _Checker:
                             kind=PtrTypeError)
         elif op == "construct":
             s = self._need(reg, 3, "construct")
-            res = CONSTRUCT[s[-3], s[-2], s[-1]]
-            if isinstance(res, ValueError_):
-                raise _Fail(str(res), kind=PtrTypeError)
+            outcome, res = CONSTRUCT[s[-3], s[-2], s[-1]]
+            if outcome == "error":
+                raise _Fail(res, kind=PtrTypeError)
             self._pop_values(reg, 3)
             s.append(res)
         elif op in A.BINARY_OPS:
             s = self._need(reg, 2, shown)
-            res = BINARY[op, s[-2], s[-1]]
-            if isinstance(res, ValueError_):
-                raise _Fail(str(res), kind=PtrTypeError)
+            outcome, res = BINARY[op, s[-2], s[-1]]
+            if outcome == "error":
+                raise _Fail(res, kind=PtrTypeError)
             self._pop_values(reg, 2)
             s.append(res)
         else:
             s = self._need(reg, 1, shown)
-            res = UNARY[op, s[-1]]
-            if isinstance(res, ValueError_):
-                raise _Fail(str(res), kind=PtrTypeError)
+            outcome, res = UNARY[op, s[-1]]
+            if outcome == "error":
+                raise _Fail(res, kind=PtrTypeError)
             self._pop_values(reg, 1)
             s.append(res)
         self.state.defaults = defaults

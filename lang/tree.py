@@ -20,6 +20,7 @@ import difflib
 import itertools
 from typing import Iterator
 
+from .ast import SYSTEM_NAMES  # noqa: F401  (re-exported)
 from .errors import PtrNameError, PtrRuntimeError
 from .values import IDENTITY, Trans
 
@@ -30,7 +31,6 @@ HOW_BY_NAME = {v: k for k, v in HOW_NAMES.items()}
 
 # Protection flags for the system's own nodes.
 NO_KILL, NO_AFFIX, NO_STORE, SYSTEM = 1, 2, 4, 8
-SYSTEM_NAMES = ("WORLD", "FIDUCIAL", "ARM", "POINTER")
 
 
 class Node:

@@ -477,3 +477,9 @@ def test_cmd_check_stdin_and_use_relative_to_the_file(tmp_path):
     # a byte-order mark is fine
     (tmp_path / "bom.ptr").write_bytes("\ufeffnew a\n".encode("utf-8"))
     assert run_check([str(tmp_path / "bom.ptr")])[0] == 0
+
+
+def test_the_written_out_type_table_is_what_values_computes():
+    from pointing.lang import typetable
+    from pointing.lang.typetable_gen import tables
+    assert (typetable.BINARY, typetable.UNARY, typetable.CONSTRUCT) == tables()
