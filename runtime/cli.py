@@ -32,6 +32,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="run without the arm (no Drake): editor and arithmetic only")
         q.add_argument("-I", "--lib", action="append", default=[], metavar="DIR",
                        help="another folder to search for 'use' libraries")
+        q.add_argument("--view", action="store_true",
+                       help="show the workcell in 3-D (Drake's Meshcat, on localhost; prints the address)")
 
     r = sub.add_parser("run", help="run a session script",
                        description="Run a .ptr session script. Stops at the first error "
@@ -180,7 +182,8 @@ def _cmd_run(args) -> int:
 
     try:
         session = Session(arm=None if args.no_arm else "default", scene=args.scene, out=out,
-                          warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base)
+                          warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base,
+                          view=args.view and not args.no_arm)
     except PtrError as e:
         print(e.render(), file=sys.stderr)
         return 2
@@ -189,7 +192,14 @@ def _cmd_run(args) -> int:
             print(f"ptr run: cannot load the scene: {e}", file=sys.stderr)
             return 2
         raise
+    if session.view_url:
+        print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
     errors = session.run_program(program, keep_going=args.keep_going, on_error=on_error)
+    if session.view_url and sys.stdin.isatty() and args.file != "-":
+        try:
+            input("press Enter to close the 3-D view ")
+        except EOFError:
+            pass
     leftover = len(session.queue)
     if leftover and not checked:
         print(f"{name}: warning: {leftover} hand action(s) queued but never carried out "

@@ -1525,10 +1525,15 @@ def _history():
         return InMemoryHistory()
 
 
-def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path):
+def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path,
+                 view: bool = False):
     from pointing.runtime.session import Session
-    return Session(arm=None if no_arm else "default", scene=scene,
-                   search_path=[Path(d) for d in lib], base_dir=base_dir)
+    session = Session(arm=None if no_arm else "default", scene=scene,
+                      search_path=[Path(d) for d in lib], base_dir=base_dir,
+                      view=view and not no_arm)
+    if session.view_url:
+        print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
+    return session
 
 
 def main(args) -> int:
@@ -1558,7 +1563,8 @@ def main(args) -> int:
     if not pipe and not no_arm:
         print("starting the arm (Drake)…", flush=True)
     try:
-        session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir)
+        session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
+                               view=bool(getattr(args, "view", False)))
     except PtrError as e:
         print(e.render(), file=err)
         return 2

@@ -79,14 +79,23 @@ class Session:
     def __init__(self, *, arm="default", scene: str | None = None,
                  out: Callable[[str], None] | None = None,
                  warn: Callable[[PtrError], None] | None = None,
-                 interactive: bool = False, search_path=(), base_dir: Path | None = None):
+                 interactive: bool = False, search_path=(), base_dir: Path | None = None,
+                 view: bool = False):
         self.out = out or (lambda text: print(text))
         self.warn = warn or (lambda e: print(e.render(), file=sys.stderr))
         self.interactive = interactive
         self.base_dir = base_dir
+        self.view_url: str | None = None
         if arm == "default":
             from pointing.runtime.arm import Workcell  # Drake is imported only here
-            arm = Workcell(scene)
+            meshcat = None
+            if view:  # the 3-D view: Drake's Meshcat, served on localhost
+                from pydrake.geometry import Meshcat
+                meshcat = Meshcat()
+                self.view_url = meshcat.web_url()
+            arm = Workcell(scene, meshcat=meshcat)
+            if meshcat is not None:
+                arm.publish()
         self.arm = arm if arm is not None else NoArm()
         self.has_arm = arm is not None
         self.units = "inches"
