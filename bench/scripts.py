@@ -135,7 +135,7 @@ class _Gen:
                     "magn", f"b:{up}"]
         if c == 3:
             return [f"a:{a}{_num(r, 0, 100)}", f"{a}{_num(r, 1, 10)}", "/", "--",
-                    f"{a}{_num(r, -10, 10)}", "+", f"print a:", f"a:{up}"]
+                    f"{a}{_num(r, -10, 10)}", "+", "print a:", f"a:{up}"]
         part = r.choice(self.parts[-20:]) if self.parts else "fiducial"
         return [f"a:{a}|{part}", "dpart", f"a:{a}v 0 0 {_num(r, 1, 5)}", "-", "magn",
                 f"print a:{up}", f"a:{a}o:{up}      {{ get an operand back from the oops stack }}",
@@ -158,7 +158,7 @@ class _Gen:
         if c == 1:  # cursor moves and a kill undone
             part = r.choice(self.parts[-20:]) if self.parts else "fiducial"
             return [f"n:{a}{part}", r.choice(("n:∧", "n:/\\", "n:∧∨", "n:getdad")),
-                    f"show n:", f"n:{up}", f"new spare{k}", "kill",
+                    "show n:", f"n:{up}", f"new spare{k}", "kill",
                     f"k:{up}             {{ changed my mind }}", f"n:{a}spare{k}", "kill"]
         # locations stored and read back
         name = f"jig{k}"

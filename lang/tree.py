@@ -20,7 +20,7 @@ import difflib
 import itertools
 from typing import Iterator
 
-from .ast import SYSTEM_NAMES  # noqa: F401  (re-exported)
+from .ast import SYSTEM_NAMES  # noqa: F401  (re-exported: model_io and the runtime use it from here)
 from .errors import PtrNameError, PtrRuntimeError
 from .values import IDENTITY, Trans
 

@@ -15,11 +15,10 @@ Lengths in the tree and on the stacks are in the session's unit
 """
 from __future__ import annotations
 
-import io
 import math
 import os
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -31,8 +30,7 @@ from pointing.lang.errors import NOWHERE, PtrError, PtrNameError, PtrRuntimeErro
 from pointing.lang.macros import Expander, builtin_table
 from pointing.lang.parser import parse
 from pointing.lang.registers import START, Defaults, resolve
-from pointing.lang.tree import (HOW_BY_NAME, INDEPENDENT, NONRIGID, RIGID, SYSTEM, SYSTEM_NAMES, Node,
-                                World, initial_world)
+from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
                                   construct, type_name, unary)
 
@@ -57,7 +55,6 @@ class HandAction:
     frame: str = ""
     offset_m: np.ndarray | None = None   # touch offset in the frame, metres
     q: np.ndarray | None = None          # joints, SI
-    text: str = ""                        # the statement, for the journal
 
 
 @dataclass
@@ -460,7 +457,6 @@ class Session:
 
     def _x_Kill(self, st: A.Kill) -> None:
         node = self.node(st.spec) if st.spec is not None else self.cursor("N")
-        parent = node.dad
         self.world.kill(node)
         self._push_cursor("K", node)
         for c, stack in self.cursors.items():

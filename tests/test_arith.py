@@ -1,12 +1,11 @@
 """The arithmetic section: values, stacks, operators, typeout."""
-import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pointing.lang.values import Scalar, Trans, Vector, construct, distance, ValueError_
+from pointing.lang.values import Scalar, Trans, Vector, construct, distance
 
 
 def test_memo_example_25_4(run):

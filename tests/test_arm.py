@@ -3,7 +3,6 @@
 import math
 import subprocess
 import sys
-import textwrap
 import time
 
 import numpy as np

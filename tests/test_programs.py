@@ -1,12 +1,10 @@
 """Every program in programs/ runs through `ptr run`, and its output is checked."""
-import os
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs"
