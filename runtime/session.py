@@ -92,6 +92,9 @@ class Session:
                 self.view_url = meshcat.web_url()
             arm = Workcell(scene, meshcat=meshcat)
             if meshcat is not None:
+                # look at the table from the front left, above the arm's base
+                base = arm.base_pose[:3, 3]
+                meshcat.SetCameraPose(base + np.array([-0.9, -1.3, 1.1]), base + np.array([0.1, 0.5, 0.0]))
                 arm.publish()
         self.arm = arm if arm is not None else NoArm()
         self.has_arm = arm is not None
