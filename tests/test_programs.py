@@ -125,3 +125,27 @@ def test_motion_errors_leave_the_session_as_it_was():
     r = ptr("run", "-", stdin="a:←t 0 0 0 500 0 0\nr:←world\nm:←arm\namove\n")
     assert r.returncode == 1
     assert "unreachable" in r.stderr and "<stdin>:4:1" in r.stderr
+
+
+def test_run_writes_the_final_tree_as_al_and_json(tmp_path):
+    out_al, out_json = tmp_path / "w.al", tmp_path / "w.json"
+    r = ptr("run", str(PROGRAMS / "quickstart.ptr"), "--al", str(out_al), "--save", str(out_json))
+    assert r.returncode == 0, r.stderr
+    assert al_statements(out_al.read_text()) == al_statements(r.stdout)
+    again = ptr("al", str(out_json), "-o", str(tmp_path / "again.al"))
+    assert again.returncode == 0, again.stderr
+    assert (tmp_path / "again.al").read_text() == out_al.read_text()
+    cm = ptr("al", str(out_json), "--units", "cm")
+    assert "VECTOR(50.8,101.6,0)*CM" in cm.stdout
+
+
+def test_a_user_scene_through_the_cli(tmp_path):
+    scene = (ROOT / "runtime" / "models" / "workstation.sdf").read_text()
+    (tmp_path / "mine.sdf").write_text(scene)
+    r = ptr("run", "--scene", str(tmp_path / "mine.sdf"), "-", stdin="scene\n")
+    assert r.returncode == 0, r.stderr
+    assert "bracket::bore" in r.stdout
+    bad = tmp_path / "bad.sdf"
+    bad.write_text("<sdf version='1.9'><model name='x'><link name='l'/></model></sdf>")
+    r = ptr("run", "--scene", str(bad), "-", stdin="scene\n")
+    assert r.returncode == 2 and "scene" in r.stderr and "Traceback" not in r.stderr
