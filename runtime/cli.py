@@ -73,6 +73,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
+        argv.insert(0, "repl")  # `ptr --no-arm` is `ptr repl --no-arm`
     args = _parser().parse_args(argv)
     cmd = args.command or "repl"
     try:
