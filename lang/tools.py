@@ -33,11 +33,11 @@ __all__ = ["cmd_check", "cmd_fmt"]
 STDIN_NAME = "<stdin>"
 
 
-class _Unreadable(Exception):
-    pass
+class Unreadable(Exception):
+    """A script that cannot be read (missing, a folder, not UTF-8 …); the message says why."""
 
 
-def _read(path: str, stdin) -> tuple[str, str]:
+def read_script(path: str, stdin=None) -> tuple[str, str]:
     """(name for messages, text) of a file, or of standard input for ``-``."""
     if path == "-":
         stream = stdin if stdin is not None else sys.stdin
@@ -45,7 +45,7 @@ def _read(path: str, stdin) -> tuple[str, str]:
         try:
             data = stream.buffer.read() if hasattr(stream, "buffer") else stream.read()
         except (OSError, ValueError) as e:
-            raise _Unreadable(f"cannot read standard input: {e}") from None
+            raise Unreadable(f"cannot read standard input: {e}") from None
         if isinstance(data, str):
             return name, data
     else:
@@ -54,16 +54,16 @@ def _read(path: str, stdin) -> tuple[str, str]:
             with open(path, "rb") as f:
                 data = f.read()
         except IsADirectoryError:
-            raise _Unreadable(f"cannot read {path}: it is a folder") from None
+            raise Unreadable(f"cannot read {path}: it is a folder") from None
         except OSError as e:
-            raise _Unreadable(f"cannot read {path}: {e.strerror or e}") from None
+            raise Unreadable(f"cannot read {path}: {e.strerror or e}") from None
         except ValueError as e:  # e.g. a NUL in the name
-            raise _Unreadable(f"cannot read {path}: {e}") from None
+            raise Unreadable(f"cannot read {path}: {e}") from None
     try:
         return name, data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         line = data[:e.start].count(b"\n") + 1
-        raise _Unreadable(f"cannot read {name}: it is not UTF-8 text "
+        raise Unreadable(f"cannot read {name}: it is not UTF-8 text "
                           f"(byte {e.start}, line {line})") from None
 
 
@@ -78,8 +78,8 @@ def cmd_check(paths: Sequence[str], *, stdout: TextIO, stderr: TextIO, stdin=Non
     errors = warnings = files = unreadable = 0
     for path in paths:
         try:
-            name, text = _read(path, stdin)
-        except _Unreadable as e:
+            name, text = read_script(path, stdin)
+        except Unreadable as e:
             print(f"ptr check: {e}", file=stderr)
             unreadable += 1
             continue
@@ -116,8 +116,8 @@ def cmd_fmt(paths: Sequence[str], *, ascii: bool = False, unicode: bool = False,
     status = 0
     for path in paths:
         try:
-            name, text = _read(path, stdin)
-        except _Unreadable as e:
+            name, text = read_script(path, stdin)
+        except Unreadable as e:
             print(f"ptr fmt: {e}", file=stderr)
             status = 2
             continue

@@ -144,16 +144,13 @@ def _cmd_al(args) -> int:
 
 def _cmd_run(args) -> int:
     from pointing.lang.errors import PtrError
-    if args.file == "-":
-        text, name, base = sys.stdin.read(), "<stdin>", Path.cwd()
-    else:
-        path = Path(args.file)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            print(f"ptr run: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
-            return 2
-        name, base = str(path), path.resolve().parent
+    from pointing.lang.tools import Unreadable, read_script
+    try:
+        name, text = read_script(args.file)
+    except Unreadable as e:
+        print(f"ptr run: {e}", file=sys.stderr)
+        return 2
+    base = Path.cwd() if args.file == "-" else Path(args.file).resolve().parent
     from pointing.lang.parser import parse
     try:
         program = parse(text, name)
