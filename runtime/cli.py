@@ -205,20 +205,14 @@ def _cmd_run(args) -> int:
         print(f"{name}: warning: {leftover} hand action(s) queued but never carried out "
               "(no free or joy after them)", file=sys.stderr)
     from pointing.lang import ast as A
-    if args.al:
-        try:
-            session.run(A.Assign("N", A.Name(("WORLD",))))
-            session.run(A.Al(args.al))
-        except PtrError as e:
-            print(e.render(), file=sys.stderr)
-            return 1
-    if args.save:
-        try:
-            session.run(A.Assign("N", A.Name(("WORLD",))))
-            session.run(A.Save(args.save))
-        except PtrError as e:
-            print(e.render(), file=sys.stderr)
-            return 1
+    for path, write in ((args.al, A.Al), (args.save, A.Save)):  # the whole final model
+        if path:
+            try:
+                session.run(A.Assign("N", A.Name(("WORLD",))))
+                session.run(write(path))
+            except PtrError as e:
+                print(e.render(), file=sys.stderr)
+                return 1
     if errors:
         if args.keep_going:
             print(f"{name}: {errors} error{'s' if errors != 1 else ''}", file=sys.stderr)
