@@ -49,3 +49,9 @@ class Run:
 @pytest.fixture
 def run():
     return Run()
+
+
+@pytest.fixture(scope="session")
+def arm_workcell():
+    from pointing.runtime.arm import Workcell
+    return Workcell()
