@@ -8,6 +8,7 @@ exception never leaves this module.
 """
 from __future__ import annotations
 
+import gc
 import math
 from functools import lru_cache
 from importlib import resources
@@ -420,6 +421,8 @@ def parse(text: str, name: str = "<input>") -> A.Program:
     parser = _parser()
     _comments.clear()
     _BUILD.src = source
+    gc_was_on = gc.isenabled()
+    gc.disable()  # parsing makes many objects and no cycles: the collector only costs (~20%)
     try:
         program = parser.parse(text)
     except UnexpectedInput as e:
@@ -429,6 +432,8 @@ def parse(text: str, name: str = "<input>") -> A.Program:
             raise e.orig_exc from None
         raise
     finally:
+        if gc_was_on:
+            gc.enable()
         toks = list(_comments)
         _comments.clear()
     if not isinstance(program, A.Program):  # an empty text
