@@ -149,3 +149,9 @@ def test_a_user_scene_through_the_cli(tmp_path):
     bad.write_text("<sdf version='1.9'><model name='x'><link name='l'/></model></sdf>")
     r = ptr("run", "--scene", str(bad), "-", stdin="scene\n")
     assert r.returncode == 2 and "scene" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_every_program_is_in_canonical_form():
+    files = sorted(str(p) for p in PROGRAMS.rglob("*.ptr"))
+    r = ptr("fmt", "--check", *files)
+    assert r.returncode == 0, r.stdout + r.stderr
