@@ -607,6 +607,28 @@ class ReplCore:
             return f"hand touch {act.frame}{tail}"
         return f"hand joints {_joint_text(act.q, metres)}"
 
+    # -- feeding lines ---------------------------------------------------------
+    def feed_line(self, feeder: "Feeder", line: str, on_error: Callable[[PtrError], None], *,
+                  rest_after_error: bool) -> tuple[int, int]:
+        """Feed one line; run each statement it completes.  (statements run, errors).
+        After an error the rest of the line runs only if ``rest_after_error``."""
+        kind, got = feeder.feed(line)
+        if kind == "error":
+            on_error(got)
+            return 0, 1
+        ran = errors = 0
+        if kind == "ok":
+            for stmt, piece in statement_texts(*got):
+                try:
+                    self.run_statement(stmt, piece)
+                    ran += 1
+                except PtrError as e:
+                    errors += 1
+                    on_error(e)
+                    if not rest_after_error:
+                        break
+        return ran, errors
+
     # -- replay ----------------------------------------------------------------
     def replay(self, text: str, name: str, on_error: Callable[[PtrError], None]) -> tuple[int, int]:
         """Run a journal (nothing is journaled again); (statements run, errors)."""
@@ -620,18 +642,8 @@ class ReplCore:
         feeder = Feeder(name)
         try:
             for line in text.splitlines(keepends=True):
-                kind, got = feeder.feed(line)
-                if kind == "error":
-                    errors += 1
-                    on_error(got)
-                elif kind == "ok":
-                    for stmt, piece in statement_texts(*got):
-                        try:
-                            self.run_statement(stmt, piece)
-                            ran += 1
-                        except PtrError as e:
-                            errors += 1
-                            on_error(e)
+                r, e = self.feed_line(feeder, line, on_error, rest_after_error=True)
+                ran, errors = ran + r, errors + e
             err = feeder.finish()
             if err is not None:
                 errors += 1
@@ -1482,18 +1494,7 @@ def run_pipe(core: ReplCore, stdin, stdout, stderr, errors: int = 0) -> int:
                     print(help_text(cmd[1], s.table), file=stdout, flush=True)
                     continue
                 break
-        kind, got = feeder.feed(line)
-        if kind == "error":
-            errors += 1
-            report(got)
-        elif kind == "ok":
-            for stmt, piece in statement_texts(*got):
-                try:
-                    core.run_statement(stmt, piece)
-                except PtrError as e:
-                    errors += 1
-                    report(e)
-                    break
+        errors += core.feed_line(feeder, line, report, rest_after_error=False)[1]
     err = feeder.finish()
     if err is not None:
         errors += 1
