@@ -184,6 +184,14 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
     return world, root, units
 
 
+def convert_units(world: World, from_units: str, to_units: str) -> None:
+    """Rescale every length of a freshly read world (not logged: no transaction is open)."""
+    f = UNIT_METRES[from_units] / UNIT_METRES[to_units]
+    if f != 1.0:
+        for n, _ in world.walk(world.root):
+            n.xf = n.xf.scaled(f)
+
+
 def _num(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 

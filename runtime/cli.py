@@ -119,10 +119,8 @@ def _cmd_al(args) -> int:
             root = world.root
         else:
             world, root, units = model_io.load(path)
-            if args.units and args.units != units:
-                f = model_io.UNIT_METRES[units] / model_io.UNIT_METRES[args.units]
-                for n, _ in world.walk(world.root):
-                    n.xf = n.xf.scaled(f)
+            if args.units:
+                model_io.convert_units(world, units, args.units)
                 units = args.units
         out = compile_al(world, root, units=units, include_system=args.system)
     except model_io.ModelFileError as e:
