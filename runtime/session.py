@@ -205,7 +205,6 @@ class Session:
         snap = self._snapshot()
         self.world.begin()
         try:
-            self.sync_arm()
             for prim in self.expander.expand(stmt, base_dir):
                 try:
                     self._exec(prim)
@@ -671,10 +670,7 @@ class Session:
                 src_world, src_root, units = model_io.load(path)
             except model_io.ModelFileError as e:
                 raise PtrRuntimeError(f"cannot load {e}") from None
-        f = UNIT_METRES[units] / UNIT_METRES[self.units]
-        if f != 1.0:
-            for n, _ in src_world.walk(src_world.root):
-                n.xf = n.xf.scaled(f)
+        model_io.convert_units(src_world, units, self.units)
         for n, _ in src_world.walk(src_root):
             if n.pname in SYSTEM_NAMES and n is not src_world.root:
                 raise PtrRuntimeError(f"{st.path} holds a node named {n.pname}, which is the name "
