@@ -1,0 +1,1 @@
+"""The arms: one manipulator interface (:mod:`.base`) and its implementations."""

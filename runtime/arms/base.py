@@ -1,0 +1,231 @@
+"""The manipulator interface: everything a session may ask of an arm.
+
+A session talks to its arm only through :class:`Manipulator` and never asks which arm it has
+(the idea of ros2_control's hardware interface: the simulator is one implementation among
+others).  The implementations:
+
+* ``pointing.runtime.arms.sim`` — a Drake workcell: the Stanford arm and the memo's workstation
+  by default, or any URDF/SDFormat arm (``--arm FILE``), with a simulated person who pushes the
+  arm (``hand touch``/``hand joints``) and bends the pointer (``hand bend``);
+* ``pointing.runtime.arms.franka`` — a live Franka FR3 driven through franky
+  (``--robot franka:ADDRESS``).
+
+Conventions, for every implementation:
+
+* SI units: metres, radians; poses are 4x4 homogeneous numpy arrays in the world frame.
+  Joint vectors are numpy arrays of length :attr:`Manipulator.dof`.
+* ARM is the arm's flange (the link the pointer is mounted on).  Its pose always comes from
+  *our* model of the arm (Drake forward kinematics of the joints), never from a pose that a
+  controller reports.
+* Every failure is an :class:`ArmError` with a message for a person, and leaves the arm where it
+  was — except a motion that was stopped or failed part-way, after which :attr:`Manipulator.q`
+  says where the arm really is (re-read from the robot).
+* A computer-made motion of a live robot is planned first (IK, a collision-checked path), then
+  announced through the ``confirm`` callback, and started only if that returns True; a refused
+  or failed plan never moves the robot.  :meth:`Manipulator.stop` stops a motion in progress.
+* Messages speak the session's length unit: the session calls :meth:`Manipulator.set_units`.
+"""
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator"]
+
+
+class ArmError(Exception):
+    """A failure of the arm, its model or its scene, with a message for a person.
+
+    ``kind`` says which sort: ``"input"``, ``"limits"``, ``"unreachable"``, ``"collision"``,
+    ``"scene"``, ``"unknown frame"``, ``"not simulated"`` (a simulated person's action asked of a
+    live robot), ``"refused"`` (the person declined a motion; nothing moved), ``"stopped"``
+    (stopped on request part-way), ``"connection"`` (the robot cannot be reached or the link
+    was lost) or ``"robot"`` (a controller error or a reflex).
+    """
+
+    def __init__(self, message: str, kind: str = "arm"):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """A computer-made motion, planned and checked but not yet made.
+
+    ``path`` is the joint-space path the arm will follow (at least the start and the end), every
+    segment already checked for collisions.  ``speed`` is the fraction of the arm's maximum
+    joint speed it will move at, ``duration`` an estimate in seconds, and ``text`` a one-line
+    description for the announcement (in the session's units)."""
+    q_from: np.ndarray
+    q_to: np.ndarray
+    path: tuple[np.ndarray, ...] = field(default=())
+    speed: float = 1.0
+    duration: float = 0.0
+    text: str = ""
+
+
+#: Asked before a computer-made motion of a live robot starts: True to go, False to refuse.
+Confirm = Callable[[MotionPlan], bool]
+
+
+class Manipulator(abc.ABC):
+    """One arm, simulated or live.  See the module's docstring for the conventions."""
+
+    #: A name for people: "Stanford arm (simulated)", "Franka FR3 at 127.0.0.2".
+    name: str = "arm"
+    #: True for a real robot: computer-made motions are announced and confirmed.
+    live: bool = False
+    #: True where a simulated person carries out ``hand touch``/``hand joints``/``hand bend``.
+    simulated_operator: bool = False
+
+    # --- the joints --------------------------------------------------------------------
+    @property
+    @abc.abstractmethod
+    def dof(self) -> int:
+        """The number of joints (6 for the Stanford arm, 7 for the FR3)."""
+
+    @property
+    @abc.abstractmethod
+    def joint_labels(self) -> tuple[str, ...]:
+        """A label for each joint, for messages: ``"joint 3 (d3)"``."""
+
+    @property
+    @abc.abstractmethod
+    def joint_kinds(self) -> tuple[str, ...]:
+        """``"revolute"`` or ``"prismatic"`` for each joint (degrees or lengths to a user)."""
+
+    @property
+    @abc.abstractmethod
+    def q(self) -> np.ndarray:
+        """The current joints (read from the robot's state for a live arm)."""
+
+    @property
+    @abc.abstractmethod
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) joint limits."""
+
+    @property
+    @abc.abstractmethod
+    def home_q(self) -> np.ndarray:
+        """The joints the arm starts at (the simulation) or a known clear configuration."""
+
+    @property
+    @abc.abstractmethod
+    def base_pose(self) -> np.ndarray:
+        """The arm's base (root link) in the world."""
+
+    # --- the model: kinematics, scene, collisions ---------------------------------------
+    @abc.abstractmethod
+    def arm_pose(self, q: Sequence[float] | None = None) -> np.ndarray:
+        """ARM (the flange) in the world at joints ``q`` (default: the current joints), by
+        forward kinematics of our model."""
+
+    @abc.abstractmethod
+    def solve_ik(self, target_pose: np.ndarray, seed: Sequence[float] | None = None) -> np.ndarray:
+        """Joints inside the limits that put ARM at ``target_pose``, verified to 1e-6 inch and
+        1e-4 degree; of several, the one nearest ``seed`` (default: the current joints).
+        ArmError("unreachable: …") if there is none."""
+
+    @abc.abstractmethod
+    def check_limits(self, q: Sequence[float]) -> np.ndarray:
+        """``q`` as a checked array; ArmError naming the first joint out of its range."""
+
+    @abc.abstractmethod
+    def scene_frames(self) -> dict[str, np.ndarray]:
+        """Every named frame of the scene (``bracket``, ``bracket::bore``, …) → world pose."""
+
+    @abc.abstractmethod
+    def frame_pose(self, name: str) -> np.ndarray:
+        """The world pose of one scene frame; ArmError(kind "unknown frame") naming the others."""
+
+    @abc.abstractmethod
+    def collision_pairs(self, q: Sequence[float] | None = None) -> list[tuple[str, str]]:
+        """The colliding pairs (readable names) at ``q`` (default: current); [] if clear."""
+
+    @abc.abstractmethod
+    def path_collision(self, q_from, q_to) -> tuple[float, list[tuple[str, str]]] | None:
+        """The first collision on the joint-space straight line, as (fraction, pairs), or None."""
+
+    # --- motion under computer control ---------------------------------------------------
+    @abc.abstractmethod
+    def plan_to_pose(self, target_pose: np.ndarray) -> MotionPlan:
+        """Plan a computer-made motion that puts ARM at ``target_pose``: IK from the current
+        joints and a collision-checked path.  Never moves the arm."""
+
+    @abc.abstractmethod
+    def plan_to_joints(self, q: Sequence[float]) -> MotionPlan:
+        """Plan a computer-made joint motion to ``q`` (limits and path checked).  Never moves."""
+
+    @abc.abstractmethod
+    def execute(self, plan: MotionPlan, confirm: Confirm | None = None) -> np.ndarray:
+        """Make a planned motion; returns the joints reached.  A live arm first calls
+        ``confirm(plan)`` and raises ArmError(kind "refused") without moving if it is missing
+        or returns False.  A plan made from other joints than the current ones is refused."""
+
+    def move_to_pose(self, target_pose: np.ndarray, confirm: Confirm | None = None) -> np.ndarray:
+        """Plan and make a motion of ARM to ``target_pose`` (amove, dmove, jogging)."""
+        return self.execute(self.plan_to_pose(target_pose), confirm)
+
+    def move_to_joints(self, q: Sequence[float], confirm: Confirm | None = None) -> np.ndarray:
+        """Plan and make a joint motion to ``q``."""
+        return self.execute(self.plan_to_joints(q), confirm)
+
+    @abc.abstractmethod
+    def stop(self) -> None:
+        """Stop any motion in progress as soon as possible (Ctrl-C).  Safe from any thread."""
+
+    # --- the person ---------------------------------------------------------------------
+    @abc.abstractmethod
+    def hand_guide(self, wait: Callable[[], None]) -> np.ndarray:
+        """``free``: hand the arm to the person, call ``wait()`` (it returns when they say
+        "here": Enter, the memo's "stop arm" button), then read and return the joints."""
+
+    # The simulated person (``simulated_operator``); a live arm raises ArmError("not simulated").
+    @property
+    def tip_offset(self) -> np.ndarray:
+        """The physical pointer tip in ARM's frame (as built, or as the person bent it)."""
+        raise ArmError(f"{self.name}: the physical pointer is not modelled here", "not simulated")
+
+    def bend(self, offset: Sequence[float]) -> None:
+        """The person bends the pointer: its physical tip is now at ``offset`` in ARM's frame."""
+        raise ArmError(f"{self.name} is a live robot: bend the real pointer, then calibrate it",
+                       "not simulated")
+
+    def touch_q(self, point_world, noise_sigma: float = 0.0, rng=None,
+                direction: Sequence[float] | None = None) -> np.ndarray:
+        """Joints at which the physical tip touches ``point_world`` as a person would hold the
+        arm (plus Gaussian noise of ``noise_sigma`` m); ``direction`` (world, unit) is the way
+        the pointer's shaft points, tip first, if the person approaches from a direction.
+        Does not move the arm."""
+        raise ArmError(f"{self.name} is a live robot: guide it by hand (free) instead",
+                       "not simulated")
+
+    def person_moves_to(self, q: Sequence[float]) -> np.ndarray:
+        """The simulated person pushes the arm to ``q`` (limits and the final pose checked;
+        a person steers round things, so the path is not).  Returns the joints."""
+        raise ArmError(f"{self.name} is a live robot: guide it by hand (free) instead",
+                       "not simulated")
+
+    # --- housekeeping -------------------------------------------------------------------
+    def set_units(self, name: str, metres: float) -> None:
+        """Lengths in messages are written in this unit from now on (``inches``, 0.0254)."""
+        self._unit_name, self._unit_metres = name, float(metres)
+
+    def length_text(self, metres: float, digits: int = 4) -> str:
+        """A length in the session's unit, for messages: ``"2.5 inches"``."""
+        name, m = getattr(self, "_unit_name", "m"), getattr(self, "_unit_metres", 1.0)
+        return f"{metres / m:.{digits}g} {name}"
+
+    def point_text(self, p: Sequence[float], digits: int = 4) -> str:
+        """A point in the session's unit, for messages: ``"(20, 40, 0) inches"``."""
+        name, m = getattr(self, "_unit_name", "m"), getattr(self, "_unit_metres", 1.0)
+        return "(" + ", ".join(f"{float(x) / m:.{digits}g}" for x in p) + f") {name}"
+
+    def publish(self) -> None:
+        """Redraw the 3-D view, if there is one."""
+
+    def close(self) -> None:
+        """Let go of the robot (a live arm disconnects); the object is not used afterwards."""
