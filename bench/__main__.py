@@ -61,6 +61,12 @@ def _run_group(name: str, quick: bool, log):
     if name == "al":
         from .al_bench import al
         return al(quick, log), ""
+    if name == "run":
+        from .run_bench import run
+        return run(quick, log), ""
+    if name == "models":
+        from .models_bench import models
+        return models(quick, log), ""
     if name == "ik":
         from .ik_bench import ik
         return ik(quick, log), ""

@@ -8,6 +8,7 @@ from .common import Figure, clock, cpu, median
 from .trees import build
 
 EXPONENT_MAX = 1.15   # "linear": the fitted exponent is about 1
+PER_NODE_TARGET = 10e-6   # s a node (10⁵ nodes in a second)
 
 
 def _compile():
@@ -49,8 +50,9 @@ def al(quick: bool, log) -> list[Figure]:
         ts.append(t)
         log(f"  AL of {n:,} nodes: median {t:.3f} s ({t / n * 1e6:.1f} µs a node; "
             f"{len(out):,} characters, {out.count(chr(10)):,} lines; CPU time {median(cpus):.3f} s)")
-        figs.append(Figure("al", f"AL compile, {n:,} nodes (s)", t, "s", None, fmt="{:.3f}",
-                           shown_target=f"({t / n * 1e6:.0f} µs/node)",
+        figs.append(Figure("al", f"AL compile, {n:,} nodes (µs/node)", t / n * 1e6, "µs",
+                           ("<=", PER_NODE_TARGET * 1e6), fmt="{:.1f}",
+                           shown_target=f"<= {PER_NODE_TARGET * 1e6:.0f} ({t:.3f} s)",
                            extra={"nodes": n, "times_s": times, "cpu_times_s": cpus,
                                   "chars": len(out)}))
         del world, out

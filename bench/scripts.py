@@ -46,6 +46,8 @@ hand touch fiducial
 setfid
 """
 
+HEADER_NO_ARM = HEADER[:HEADER.index("hand bend")]
+
 
 def _num(r: random.Random, lo: float, hi: float, nd: int = 2) -> str:
     x = round(r.uniform(lo, hi), nd)
@@ -177,18 +179,40 @@ class _Gen:
                     "  from this pose, so the solver has a near seed. }"]
         return [""]
 
+    def place(self) -> list[str]:
+        """A part placed by typing its location (no arm), with a feature: the editor-only
+        counterpart of ``teach`` and ``feature``."""
+        r, a = self.r, self.arrow()
+        self.k += 1
+        name = f"part{self.k}"
+        self.parts.append(name)
+        feat = f"{r.choice(('bore', 'hole', 'grasp', 'handle', 'slot'))}{self.k}"
+        return [f"{{ place {name.upper()} by its drawing }}", f"new {name}",
+                f"|{name}{a}{self.trans()}", r.choice(("nonrigid", "nonrigid", "independent")),
+                f"d:{a}{name}", f"new {feat}; @{feat}{a}{self.trans()}", "rigid",
+                f"print |{feat}", f"d:{a}world"]
+
     def block(self) -> list[str]:
         kinds = (self.teach, self.teach, self.feature, self.feature, self.move_in_frame,
                  self.arithmetic, self.arithmetic, self.editor, self.editor, self.comment)
         return self.r.choice(kinds)()
 
+    def block_no_arm(self) -> list[str]:
+        kinds = (self.place, self.place, self.arithmetic, self.arithmetic, self.editor,
+                 self.editor, self.comment)
+        return self.r.choice(kinds)()
 
-def generate(lines: int, seed: int = 274) -> str:
-    """A script of exactly ``lines`` lines (at least the header's, about 30)."""
+
+def generate(lines: int, seed: int = 274, arm: bool = True) -> str:
+    """A script of exactly ``lines`` lines (at least the header's, about 30).
+
+    ``arm=False``: the same kinds of work without the arm (parts placed by typing their
+    locations instead of pointing, no motions), for ``ptr run --no-arm``."""
     g = _Gen(seed)
-    out = HEADER.splitlines()
+    out = (HEADER if arm else HEADER_NO_ARM).splitlines()
+    block = g.block if arm else g.block_no_arm
     while True:
-        b = g.block()
+        b = block()
         if len(out) + len(b) > lines:
             break
         out += b

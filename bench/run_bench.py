@@ -1,0 +1,84 @@
+"""Whole ``ptr run``: statements per second end to end (read, parse, check, run).
+
+The script is ``bench/scripts.py``'s generator without the arm (``generate(n, arm=False)``):
+parts and features placed by typing their locations, the affixment editor's work (copy and
+merge, kill and ``k:↑``, cursor moves), arithmetic, user macros and their calls, ``print`` and
+``show``, comments.  Each run is a fresh ``python -m bench.run_child``, which imports the
+command, then times ``pointing.runtime.cli.main(["run", "--no-arm", FILE])`` with its output
+sent to /dev/null: everything the command does except the interpreter's own start-up and its
+imports (those are the ``startup`` group's).  The child also reports its CPU time and its peak
+memory (``ru_maxrss``).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from .common import Figure, median
+from .scripts import generate, statement_count
+
+TARGET = 30_000      # statements per second
+FLAT = 0.8           # the rate at the largest script over the rate at the smallest
+
+
+def _child(path: Path, arm: bool) -> dict:
+    env = dict(os.environ)
+    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    args = [sys.executable, "-m", "bench.run_child", str(path)] + ([] if arm else ["--no-arm"])
+    p = subprocess.run(args, capture_output=True, text=True, env=env,
+                       cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} exited {p.returncode}:\n{p.stderr[-3000:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def run(quick: bool, log) -> list[Figure]:
+    with tempfile.TemporaryDirectory(prefix="ptr-bench-") as d:
+        return _run(quick, log, Path(d))
+
+
+def _run(quick: bool, log, work: Path) -> list[Figure]:
+    plan = ((1_000, 3), (10_000, 3)) if quick else ((1_000, 5), (10_000, 5), (100_000, 3))
+    figs, rates = [], []
+    for lines, repeats in plan:
+        text = generate(lines, arm=False)
+        path = work / f"run_{lines}.ptr"
+        path.write_text(text, encoding="utf-8")
+        n = statement_count(text)
+        res = [_child(path, arm=False) for _ in range(repeats)]
+        for r in res:
+            if r["status"] != 0:
+                raise RuntimeError(f"ptr run --no-arm of the {lines}-line script exited "
+                                   f"{r['status']}: {r['stderr'][-2000:]}")
+        t = median(r["seconds"] for r in res)
+        c = median(r["cpu_seconds"] for r in res)
+        rss = max(r["maxrss_kb"] for r in res)
+        rates.append(n / t)
+        log(f"  ptr run --no-arm, {lines:,} lines, {n:,} statements: median {t:.3f} s "
+            f"({n / t:,.0f} stmt/s; CPU time {c:.3f} s, {n / c:,.0f} stmt/s; "
+            f"peak memory {rss / 1024:.0f} MB)")
+        figs.append(Figure("run", f"ptr run --no-arm, {n:,} statements (stmts/s)", n / t,
+                           "stmt/s", (">=", TARGET),
+                           extra={"lines": lines, "statements": n, "runs": res}))
+    figs.append(Figure("run", f"flatness: {plan[-1][0]:,} vs {plan[0][0]:,} lines (ratio)",
+                       rates[-1] / rates[0], "", (">=", FLAT), fmt="{:.2f}",
+                       shown_target=f">= {FLAT:.2f} (flat)"))
+    if not quick:
+        # For reference: the same generator with the arm (pointing, touching, moving: IK
+        # and collision checks), whose rate is set by the arm, not by the language.
+        text = generate(1_000)
+        path = work / "run_arm_1000.ptr"
+        path.write_text(text, encoding="utf-8")
+        n = statement_count(text)
+        res = [_child(path, arm=True) for _ in range(3)]
+        t = median(r["seconds"] for r in res)
+        log(f"  ptr run with the arm, 1,000 lines, {n:,} statements: median {t:.3f} s "
+            f"({n / t:,.0f} stmt/s, status {res[0]['status']})")
+        figs.append(Figure("run", f"ptr run with arm, {n:,} statements (stmts/s)", n / t,
+                           "stmt/s", None, shown_target="(reference: the arm's work)",
+                           extra={"lines": 1_000, "statements": n, "runs": res}))
+    return figs
