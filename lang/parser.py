@@ -18,6 +18,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import ast as A
 from .errors import Pos, PtrError, PtrSyntaxError, Source
+from .fastparse import parse_fast
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
@@ -416,8 +417,25 @@ def _end_pos(source: Source) -> tuple[int, int]:
 
 
 def parse(text: str, name: str = "<input>") -> A.Program:
-    """Parse PTR text.  Raises :class:`PtrSyntaxError` (never a Lark error)."""
+    """Parse PTR text.  Raises :class:`PtrSyntaxError` (never a Lark error).
+
+    Most texts are read by the hand-written fast path (:mod:`pointing.lang.fastparse`);
+    whatever it is not sure of, and every error, goes to the Lark parser."""
     source = Source(name, text)
+    gc_was_on = gc.isenabled()
+    gc.disable()  # parsing makes many objects and no cycles: the collector only costs (~20%)
+    try:
+        program = parse_fast(text, source)
+    finally:
+        if gc_was_on:
+            gc.enable()
+    if program is not None:
+        return program
+    return parse_lark(text, source)
+
+
+def parse_lark(text: str, source: Source) -> A.Program:
+    """Parse with Lark only (the grammar of record; the fast path is checked against it)."""
     parser = _parser()
     _comments.clear()
     _BUILD.src = source

@@ -1,0 +1,465 @@
+"""A fast path for :func:`pointing.lang.parser.parse`: the common text, parsed by hand.
+
+Lark's LALR parser and contextual lexer cost about 35–45 µs a statement in pure Python,
+most of it in Lark's own machinery.  This module parses the same language by recursive
+descent over one master regular expression, building the same AST nodes with the same
+positions, in a few microseconds a statement.  It is strict: whenever it meets anything it
+is not sure to read exactly as the grammar does (an error, a command word used as a name, a
+character outside what it knows, a rare shape), it gives up and returns None, and ``parse``
+runs the Lark parser on the whole text, which then gives the result or the error message
+of record.  So the grammar (``grammar/ptr.lark``) and the transformer in ``parser.py`` stay
+the specification; a test checks on many texts, hand-written and random, that whenever this
+path returns a program, it is the one Lark builds, position for position.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+from . import ast as A
+from .errors import Pos, Source
+
+# Reserved words (parser.RESERVED), kept here too so that this module imports no Lark.
+RESERVED = frozenset("""
+new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
+hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
+rpart vtrans construct xpart ypart zpart amove dmove
+""".split())
+
+NAV_MOVES = {"∧": "dad", "/\\": "dad", "getdad": "dad",
+             "∨": "son", "\\/": "son", "getson": "son",
+             "<": "ybro", "getybro": "ybro",
+             ">": "ebro", "getebro": "ebro"}
+OP_NAMES = {"--": "neg", "neg": "neg", "+": "+", "-": "-", "*": "*", "/": "/"}
+SETTINGS = ("units", "noise", "seed")
+_WORD_KIND = {"pop": "POP", "exch": "EXCH", "getdad": "NAV", "getson": "NAV",
+              "getybro": "NAV", "getebro": "NAV", "rigid": "AFFIX", "nonrigid": "AFFIX",
+              "independent": "AFFIX"}
+_KEYWORDS = frozenset("new kill copy merge free joy save load al use edit print show set hand "
+                      "scene macro".split())
+
+# Characters that Python's case-insensitive matching folds into a-z (the grammar's /i
+# terminals would take them as letters): the fast path leaves texts holding them to Lark.
+_FOLDING = ("\u0130", "\u0131", "\u017f", "\u212a")
+
+_ID = r"[A-Za-z][A-Za-z0-9_]*"
+_TOKEN = re.compile(r"""[ \t\f\r]*(?:
+ (?P<NL>\n)
+|(?P<SEMI>;)
+|(?P<COMMENT>\{[^}]*\}|\#[^\n]*)
+|(?P<FRAME>[A-Za-z_][A-Za-z0-9_]*(?:::[A-Za-z_][A-Za-z0-9_]*)+)
+|(?P<REG>[A-Za-z]:(?!:))
+|(?P<WORD>(?i:pop|exch|getdad|getson|getybro|getebro|cross|neg|inverse|magn|dpart|rpart|vtrans
+   |construct|xpart|ypart|zpart|amove|dmove|rigid|nonrigid|independent)(?![A-Za-z0-9_.]))
+|(?P<NAME>""" + _ID + r"(?:\." + _ID + r""")*)
+|(?P<PARAM>\$""" + _ID + r""")
+|(?P<NUMBER>[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)
+|(?P<EXCH>↔|<->)
+|(?P<ARROW>←|<-)
+|(?P<POP>↑|\^)
+|(?P<NAV>∧|∨|/\\|\\/|<|>)
+|(?P<OP>--|\+|-|\*|/)
+|(?P<AT>@)
+|(?P<VBAR>\|)
+|(?P<EQUAL>=)
+|(?P<STRING>"[^"\n]*")
+|(?P<END>\Z)
+)""", re.VERBOSE)
+_PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
+_NUMBERISH = re.compile(r"[0-9.]")
+
+
+class _Bail(Exception):
+    """Not sure: let Lark parse the text."""
+
+
+class _Fast:
+    __slots__ = ("text", "src", "i", "line", "ls", "comments", "kind", "val", "tl", "tc",
+                 "peeked")
+
+    def __init__(self, text: str, src: Source):
+        self.text, self.src = text, src
+        self.i = 0           # offset of the next character to read
+        self.line = 1        # line of offset i
+        self.ls = 0          # offset where that line starts
+        self.comments: list = []
+        self.peeked = False
+        self.kind = self.val = None
+        self.tl = self.tc = 0
+
+    # -- tokens -----------------------------------------------------------------
+    def peek(self) -> str:
+        """The kind of the next token (comments are collected and skipped)."""
+        if self.peeked:
+            return self.kind
+        text, match = self.text, _TOKEN.match
+        while True:
+            m = match(text, self.i)
+            if m is None:
+                raise _Bail
+            kind = m.lastgroup
+            start = m.start(kind)
+            self.tl, self.tc = self.line, start - self.ls + 1
+            self.i = m.end()
+            if kind == "COMMENT":
+                val = m.group(kind)
+                self.comments.append(A.Comment(val, Pos(self.src, self.tl, self.tc)))
+                n = val.count("\n")
+                if n:
+                    self.line += n
+                    self.ls = start + val.rindex("\n") + 1
+                continue
+            if kind == "NL":
+                self.line += 1
+                self.ls = self.i
+            self.kind, self.val, self.peeked = kind, m.group(kind), True
+            return kind
+
+    def take(self) -> tuple[str, str, Pos]:
+        kind = self.peek()
+        self.peeked = False
+        return kind, self.val, Pos(self.src, self.tl, self.tc)
+
+    def path(self):
+        """A PATH or a STRING right after save/load/use/al, or None (for al) if none."""
+        if self.peeked:  # only reached through peek() for a bare ``al``
+            raise _Bail
+        m = _PATH.match(self.text, self.i)
+        if m is None:
+            return None
+        self.i = m.end()
+        if m.lastgroup == "STRING":
+            return m.group("STRING")[1:-1]
+        return m.group("PATH")
+
+    def num(self, val: str, pos: Pos) -> A.Number:
+        x = float(val)
+        if not math.isfinite(x):
+            raise _Bail
+        return A.Number(x, pos)
+
+    def name_parts(self, val: str) -> tuple[str, ...]:
+        parts = tuple(val.upper().split("."))
+        for p in parts:
+            if p.lower() in RESERVED:
+                raise _Bail
+        return parts
+
+    def reg(self, val: str) -> str:
+        letter = val[0].upper()
+        if letter not in A.REGISTERS:
+            raise _Bail
+        return letter
+
+    # -- program ----------------------------------------------------------------
+    def program(self) -> A.Program:
+        stmts = []
+        while True:
+            k = self.peek()
+            if k == "NL" or k == "SEMI":
+                self.peeked = False
+                continue
+            if k == "END":
+                break
+            if k == "NAME" and self.val.lower() == "macro":
+                stmts.append(self.macro())
+            else:
+                stmts.append(self.simple())
+            k = self.peek()
+            if k not in ("NL", "SEMI", "END"):
+                raise _Bail
+        return A.Program(tuple(stmts), self.src, tuple(self.comments))
+
+    def macro(self) -> A.MacroDef:
+        _, _, kw_pos = self.take()
+        k, name, _ = self.take()
+        if k != "NAME" or "." in name or name.lower() in RESERVED:
+            raise _Bail
+        params = []
+        while self.peek() == "PARAM":
+            p = self.take()[1][1:].upper()
+            if p in params:
+                raise _Bail
+            params.append(p)
+        k = self.peek()
+        body = []
+        if k == "EQUAL":
+            self.peeked = False
+            body.append(self.simple())
+            while self.peek() == "SEMI":
+                self.peeked = False
+                body.append(self.simple())   # after ';' a statement must follow
+            block = False
+        elif k == "NL" or k == "SEMI":
+            while True:
+                k = self.peek()
+                if k == "NL" or k == "SEMI":
+                    self.peeked = False
+                    continue
+                if k == "NAME" and self.val.lower() == "end":
+                    self.peeked = False
+                    break
+                if k == "END":
+                    raise _Bail
+                body.append(self.simple())
+                if self.peek() not in ("NL", "SEMI"):
+                    raise _Bail
+            block = True
+        else:
+            raise _Bail
+        return A.MacroDef(name.upper(), tuple(params), tuple(body), block, pos=kw_pos)
+
+    # -- statements -------------------------------------------------------------
+    def simple(self):
+        k, val, pos = self.take()
+        if k == "REG":
+            reg = self.reg(val)
+            k, val, p2 = self.take()
+            return self.register_stmt(reg, k, val, pos, p2)
+        if k in ("ARROW", "POP", "EXCH", "NAV", "OP", "WORD"):
+            if k == "WORD" and _WORD_KIND.get(val.lower()) == "AFFIX":
+                return A.Affix(val.lower(), pos=pos)
+            return self.register_stmt(None, k, val, pos, pos)
+        if k == "NAME":
+            low = val.lower()
+            if low in _KEYWORDS:
+                return self.keyword(low, pos)
+            if self.peek() == "ARROW":
+                self.peeked = False
+                return A.Store(A.Name(self.name_parts(val), pos), self.source(), pos=pos)
+            return self.call(val, pos)
+        if k == "AT" or k == "VBAR":
+            spec = self.spec()
+            dest = A.RelLoc(spec, pos=pos) if k == "AT" else A.AbsLoc(spec, pos=pos)
+            if self.take()[0] != "ARROW":
+                raise _Bail
+            return A.Store(dest, self.source(), pos=pos)
+        if k == "PARAM":
+            if self.take()[0] != "ARROW":
+                raise _Bail
+            return A.Store(A.Param(val[1:].upper(), pos), self.source(), pos=pos)
+        raise _Bail
+
+    def register_stmt(self, reg, k, val, pos, p2):
+        if k == "ARROW":
+            return A.Assign(reg, self.source(), pos=pos)
+        if k == "WORD":
+            k = _WORD_KIND.get(val.lower(), "OP")
+            if k == "AFFIX":
+                raise _Bail
+        if k == "POP":
+            return A.Pop(reg, pos=pos)
+        if k == "EXCH":
+            if reg is not None and reg not in "AB":
+                raise _Bail
+            return A.Exchange(reg, pos=pos)
+        if k == "NAV":
+            if reg is not None and reg not in A.CURSORS:
+                raise _Bail
+            moves = [NAV_MOVES[val.lower()]]
+            while True:
+                k2 = self.peek()
+                if k2 == "NAV" or (k2 == "WORD" and _WORD_KIND.get(self.val.lower()) == "NAV"):
+                    moves.append(NAV_MOVES[self.val.lower()])
+                    self.peeked = False
+                else:
+                    break
+            return A.Navigate(reg, tuple(moves), pos=pos)
+        if k == "OP":
+            if reg is not None and reg not in "AB":
+                raise _Bail
+            return A.Op(reg, OP_NAMES.get(val, val.lower()), pos=pos)
+        raise _Bail
+
+    def keyword(self, kw: str, pos: Pos):
+        if kw == "new":
+            k, val, p = self.take()
+            if k == "PARAM":
+                return A.New(A.Param(val[1:].upper(), p), pos=pos)
+            if k != "NAME":
+                raise _Bail
+            parts = self.name_parts(val)
+            if len(parts) > 1:
+                raise _Bail
+            return A.New(parts[0], pos=pos)
+        if kw == "kill" or kw == "copy" or kw == "show":
+            spec = self.spec() if self.peek() in ("NAME", "PARAM", "REG") else None
+            cls = A.Kill if kw == "kill" else A.Copy if kw == "copy" else A.Show
+            return cls(spec, pos=pos)
+        if kw == "merge":
+            return A.Merge(pos=pos)
+        if kw == "free":
+            return A.Free(pos=pos)
+        if kw == "joy":
+            return A.Joy(pos=pos)
+        if kw == "scene":
+            return A.Scene(pos=pos)
+        if kw in ("save", "load", "use", "al"):
+            path = self.path()
+            if path is None:
+                if kw != "al":
+                    raise _Bail
+                return A.Al(None, pos=pos)
+            cls = {"save": A.Save, "load": A.Load, "use": A.Use, "al": A.Al}[kw]
+            return cls(path, pos=pos)
+        if kw == "print":
+            return A.Print(self.source(), pos=pos)
+        if kw == "edit":
+            k, val, p = self.take()
+            if k == "REG":
+                return A.Edit(A.Register(self.reg(val), False, p), pos=pos)
+            if k == "AT" or k == "VBAR":
+                spec = self.spec()
+                return A.Edit(A.RelLoc(spec, pos=p) if k == "AT" else A.AbsLoc(spec, pos=p),
+                              pos=pos)
+            if k == "NAME":
+                return A.Edit(A.Name(self.name_parts(val), p), pos=pos)
+            if k == "PARAM":
+                return A.Edit(A.Param(val[1:].upper(), p), pos=pos)
+            raise _Bail
+        if kw == "set":
+            k, name, _ = self.take()
+            if k != "NAME" or name.lower() not in SETTINGS:
+                raise _Bail
+            setting = name.lower()
+            k, val, p = self.take()
+            if setting == "units":
+                if k != "NAME" or val.lower() not in A.UNITS:
+                    raise _Bail
+                value = val.lower()
+            elif k == "NUMBER":
+                value = self.num(val, p)
+            elif k == "PARAM":
+                value = A.Param(val[1:].upper(), p)
+            else:
+                raise _Bail
+            return A.Set(setting, value, pos=pos)
+        if kw == "hand":
+            return self.hand(pos)
+        raise _Bail  # macro, in the wrong place
+
+    def hand(self, pos: Pos):
+        k, action, _ = self.take()
+        if k != "NAME":
+            raise _Bail
+        action = action.lower()
+        args = []
+        while True:
+            k = self.peek()
+            if k in ("NL", "SEMI", "END"):
+                break
+            k, val, p = self.take()
+            if k == "FRAME":
+                args.append(val.lower())
+            elif k == "NAME":
+                low = val.lower()
+                if low == "v":
+                    args.append(self.vector(p))
+                elif low in RESERVED or "." in val:
+                    raise _Bail
+                else:
+                    args.append(low)
+            elif k == "NUMBER":
+                args.append(self.num(val, p))
+            elif k == "PARAM":
+                args.append(A.Param(val[1:].upper(), p))
+            else:
+                raise _Bail
+        if action == "touch":
+            if not args or not isinstance(args[0], (str, A.Param)):
+                raise _Bail
+            rest = args[1:]
+            if len(rest) > 1 or (rest and not isinstance(rest[0], A.VectorLit)):
+                raise _Bail
+            return A.HandTouch(args[0], rest[0] if rest else None, pos=pos)
+        if action == "joints":
+            if len(args) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in args):
+                raise _Bail
+            return A.HandJoints(tuple(args), pos=pos)
+        if action == "bend":
+            if len(args) != 1 or not isinstance(args[0], A.VectorLit):
+                raise _Bail
+            return A.HandBend(args[0], pos=pos)
+        raise _Bail
+
+    def call(self, name: str, pos: Pos) -> A.MacroCall:
+        if "." in name or name.lower() in RESERVED:
+            raise _Bail
+        args = []
+        while True:
+            k = self.peek()
+            if k in ("NL", "SEMI", "END"):
+                break
+            k, val, p = self.take()
+            if k == "NUMBER":
+                args.append(self.num(val, p))
+            elif k == "NAME":
+                args.append(A.Name(self.name_parts(val), p))
+            elif k == "PARAM":
+                args.append(A.Param(val[1:].upper(), p))
+            elif k == "STRING":
+                args.append(A.Word(val[1:-1], p))
+            elif k == "FRAME":
+                args.append(A.Word(val.lower(), p))
+            else:
+                raise _Bail
+        return A.MacroCall(name.upper(), tuple(args), pos=pos)
+
+    # -- operands ---------------------------------------------------------------
+    def atom(self):
+        k, val, p = self.take()
+        if k == "NUMBER":
+            return self.num(val, p)
+        if k == "PARAM":
+            return A.Param(val[1:].upper(), p)
+        raise _Bail
+
+    def vector(self, pos: Pos) -> A.VectorLit:
+        return A.VectorLit(self.atom(), self.atom(), self.atom(), pos=pos)
+
+    def spec(self):
+        k, val, p = self.take()
+        if k == "NAME":
+            return A.Name(self.name_parts(val), p)
+        if k == "PARAM":
+            return A.Param(val[1:].upper(), p)
+        if k == "REG":
+            return A.Register(self.reg(val), False, p)
+        raise _Bail
+
+    def source(self):
+        k, val, p = self.take()
+        if k == "NUMBER":
+            return self.num(val, p)
+        if k == "NAME":
+            low = val.lower()
+            if low == "v":
+                return self.vector(p)
+            if low == "t":
+                a = self.atom
+                return A.TransLit(a(), a(), a(), a(), a(), a(), pos=p)
+            return A.Name(self.name_parts(val), p)
+        if k == "REG":
+            reg = self.reg(val)
+            if self.peek() == "POP":
+                self.peeked = False
+                return A.Register(reg, True, p)
+            return A.Register(reg, False, p)
+        if k == "AT":
+            return A.RelLoc(self.spec(), pos=p)
+        if k == "VBAR":
+            return A.AbsLoc(self.spec(), pos=p)
+        if k == "PARAM":
+            return A.Param(val[1:].upper(), p)
+        raise _Bail
+
+
+def parse_fast(text: str, source: Source) -> A.Program | None:
+    """The program, or None if the fast path is not sure (then Lark must parse the text)."""
+    for c in _FOLDING:
+        if c in text:
+            return None
+    try:
+        return _Fast(text, source).program()
+    except (_Bail, RecursionError):
+        return None

@@ -1,0 +1,129 @@
+"""The parser's fast path (lang/fastparse.py) against the grammar of record (Lark).
+
+Whenever the fast path returns a program, it must be the one the Lark parser builds, with
+every position; whenever Lark rejects a text, the fast path must give up on it (so that the
+error message is Lark's).  Checked on the shipped programs, the benchmark's generated
+scripts, and random texts made of the language's tokens and near misses."""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pointing.lang import ast as A
+from pointing.lang.errors import PtrError, Source
+from pointing.lang.fastparse import parse_fast
+from pointing.lang.parser import parse, parse_lark
+
+from test_parse_fuzz import MEMO_LINES, TOKENS
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def dump(x):
+    """Everything of an AST, positions included (AST equality ignores them)."""
+    if dataclasses.is_dataclass(x):
+        out = [type(x).__name__]
+        for f in dataclasses.fields(x):
+            v = getattr(x, f.name)
+            if f.name == "pos":
+                out.append(("pos", v.line, v.col, v.source.name if v.source else None))
+            elif f.name == "source" and isinstance(x, A.Program):
+                out.append(v.name if v else None)
+            else:
+                out.append(dump(v))
+        return tuple(out)
+    if isinstance(x, (tuple, list)):
+        return tuple(dump(y) for y in x)
+    return x
+
+
+def compare(text: str) -> str:
+    """'fast' (both agree), 'lark' (the fast path gave up on a good text) or 'error'."""
+    source = Source("t.ptr", text)
+    try:
+        ref = dump(parse_lark(text, source))
+    except PtrError:
+        ref = None
+    fast = parse_fast(text, source)
+    if fast is None:
+        return "lark" if ref is not None else "error"
+    assert ref is not None, f"the fast path accepted a text Lark rejects: {text!r}"
+    assert dump(fast) == ref, f"the fast path built another program for {text!r}"
+    for st_ in fast.statements:
+        assert st_.pos.source is source
+    return "fast"
+
+
+def _texts():
+    for p in sorted(ROOT.glob("programs/**/*.ptr")) + sorted(ROOT.glob("tests/data/*.ptr")) + \
+            sorted(ROOT.glob("lang/library/*.ptr")):
+        yield p.name, p.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name,text", list(_texts()))
+def test_shipped_programs_take_the_fast_path(name, text):
+    assert compare(text) == "fast"
+
+
+def test_generated_scripts_take_the_fast_path():
+    import sys
+    sys.path.insert(0, str(ROOT))
+    from bench.scripts import generate
+    for seed in (1, 2, 274):
+        assert compare(generate(600, seed=seed)) == "fast"
+        assert compare(generate(600, seed=seed, arm=False)) == "fast"
+
+
+EDGE = [
+    "", "\n", ";;\n;", "a:←1", "a:<-1", "a: ← 1", "a:↑", "a:^", "a:pop", "↑", "a:↔", "a:<->",
+    "n:∧∨<>", "n:getdad getson", "n:/\\\\/", "--", "-", "a:--", "cross", "CROSS", "neg",
+    "a:←-3", "a:←+3", "a:←.5", "a:←5.", "a:←1e3", "a:←1E-3", "a:←1e999", "-3", "+", "x.5",
+    "a:←v 1 2 3", "a:←V 1 2 3", "a:←t 1 2 3 4 5 6", "a:←T $a 2 3 4 5 6", "a:←v1 2 3",
+    "a:←n:", "a:←n:↑", "a:←@x", "a:←|x", "a:←x.y", "a:←new", "a:←v", "x←a:↑", "@x←a:↑",
+    "|x.y←t 0 0 0 1 2 3", "$p←a:↑", "new x", "new $x", "new x.y", "new new", "rigid",
+    "n:rigid", "Independent", "rigid.x", "rigidx", "kill", "kill x", "kill n:", "kill $p",
+    "kill n:↑", "copy x", "merge", "free", "joy", "scene", "save f.json", 'save "a b.json"',
+    "save", "save {c} f", "load x.json", "use lib.ptr", "al", "al x.al", "al;", "al {c}",
+    "al {c} x.al", "al # c", "edit @x", "edit |x", "edit x", "edit n:", "edit $p", "print a:",
+    "print 3", "show", "show n:", "show x", "set units mm", "set units M", "set units km",
+    "set noise .1", "set noise $s", "set seed 3", "set speed 3", "set noise v", "hand touch x",
+    "hand touch x::y v 0 0 1", "hand touch t", "hand touch new", "hand touch x.y",
+    "hand touch 5", "hand touch x v 1 2 3 v 1 2 3", "hand joints 1 2 3 4 5 6",
+    "hand joints 1 2 3 4 5", "hand joints $a 2 3 4 5 6", "hand bend v 1 2 3", "hand bend 1",
+    "hand wave", "hand rigid x", "foo", "foo 1 x \"s\" a::b $p", "foo new", "foo x:",
+    "foo.bar", "end", "macro", "macro m = a:←1", "macro m $a $b = a:←$a; b:←$b",
+    "macro m = a:←1;\nfoo", "macro m = a:←1;; b", "macro m\nend", "macro m $x\n  new $x\nend",
+    "macro m; a:←1; end", "macro m\n a:←1 end", "macro m\n macro n\nend", "macro m\n a:←1",
+    "macro m.x = a", "macro new = a", "macro m $a $a = a", "macro m = end", "macro m =",
+    "{ a\n b } a:←1 # c\nb:←2", "{ open", "a:←1 {x}\n\n  {y\n}  b:←2", "x 0\r\ny 1\r\n",
+    "a:←1\f", "a:←1\x0b", "a:←1 €", "rigid\u212a", "new p\u0131", "a:←\u0663", "a:←1\u0663",
+    "hand touch bracket::bore v 0 0 1; record", "n:←a:", "z:←1", "s:↑", "b:∧", "n:*",
+    "o:↔", "n:↔", "a:←1 2", "free x", "print", "a:←1 ←2",
+] + MEMO_LINES
+
+
+@pytest.mark.parametrize("text", EDGE)
+def test_edge_cases_agree(text):
+    compare(text)
+
+
+def test_errors_are_lark_s():
+    with pytest.raises(PtrError) as e:
+        parse("a:←1\nfree x\n", "e.ptr")
+    assert (e.value.pos.line, e.value.pos.col) == (2, 6)
+
+
+@settings(max_examples=1500, deadline=None)
+@given(st.lists(st.sampled_from(TOKENS + MEMO_LINES + [" ", "\n", "; "]), max_size=14))
+def test_token_soup_agrees(toks):
+    compare(" ".join(toks))
+
+
+@settings(max_examples=800, deadline=None)
+@given(st.lists(st.sampled_from(TOKENS + MEMO_LINES), max_size=14))
+def test_token_soup_without_spaces_agrees(toks):
+    compare("".join(toks))
