@@ -39,6 +39,9 @@ CURSOR_DEPTH = 4
 STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
 
 
+_METHOD: dict[type, str] = {}   # statement class -> the name of the method that runs it
+
+
 class NoArm:
     """Stands in for the manipulator when a session runs without one."""
 
@@ -65,7 +68,6 @@ class _Snapshot:
     units: str
     noise_m: float
     seed: int
-    rng_state: dict
     queue: list
     dirty: bool
 
@@ -101,7 +103,9 @@ class Session:
         self.units = "inches"
         self.noise_m = 0.0
         self.seed = 0
-        self.rng = np.random.default_rng(0)
+        self._rng = np.random.default_rng(0)
+        self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
+        self._in_statement = False
         self.queue: list[HandAction] = []
         self.table = builtin_table()
         self.expander = Expander(self.table, search_path, warn=self._warn)
@@ -154,6 +158,20 @@ class Session:
             return IDENTITY
         return Trans.translation(self._from_si(self.arm.tip_offset))
 
+    @property
+    def rng(self) -> np.random.Generator:
+        """The session's random generator (the simulated person's pointing noise).  Inside a
+        statement, its state is saved the first time it is used, so that a failed statement
+        puts it back; statements that never use it do not pay for saving it."""
+        if self._in_statement and self._rng_saved is None:
+            self._rng_saved = (self._rng, self._rng.bit_generator.state)
+        return self._rng
+
+    @rng.setter
+    def rng(self, generator: np.random.Generator) -> None:
+        self.rng  # noqa: B018  (saves the one being replaced, inside a statement)
+        self._rng = generator
+
     def sync_arm(self) -> None:
         """ARM's XF is the manipulator's current location."""
         if self.has_arm:
@@ -204,6 +222,7 @@ class Session:
         base_dir = base_dir if base_dir is not None else self.base_dir
         snap = self._snapshot()
         self.world.begin()
+        self._rng_saved, self._in_statement = None, True
         try:
             for prim in self.expander.expand(stmt, base_dir):
                 try:
@@ -220,22 +239,30 @@ class Session:
             raise
         else:
             self.world.commit()
+        finally:
+            self._in_statement, self._rng_saved = False, None
 
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
                          {k: list(v) for k, v in self.stacks.items()},
                          self.defaults, self.units, self.noise_m, self.seed,
-                         self.rng.bit_generator.state, list(self.queue), self.dirty)
+                         list(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         self.cursors, self.stacks = s.cursors, s.stacks
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
-        self.rng.bit_generator.state = s.rng_state
+        if self._rng_saved is not None:
+            self._rng, state = self._rng_saved
+            self._rng.bit_generator.state = state
         self.queue, self.dirty = s.queue, s.dirty
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
-        method = getattr(self, "_x_" + type(st).__name__, None)
+        kind = type(st)
+        name = _METHOD.get(kind)
+        if name is None:
+            name = _METHOD[kind] = "_x_" + kind.__name__
+        method = getattr(self, name, None)
         if method is None:  # pragma: no cover - every primitive has a method
             raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
         method(st)
