@@ -199,6 +199,13 @@ class Merge:
 
 
 @dataclass(frozen=True, slots=True)
+class Purge:
+    """``purge``: empty K: for good (the memo: a "purge the kill stack" operation)."""
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
 class Free:
     pos: Pos = _pos()
     via: tuple = _via()
@@ -325,7 +332,7 @@ class MacroDef:
     via: tuple = _via()
 
 
-Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
+Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                   Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
                   HandJoints, HandBend, Scene, MacroCall, MacroDef]
 
@@ -344,7 +351,7 @@ class Program:
     comments: tuple = field(default=(), compare=False, hash=False, repr=False)
 
 
-STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
+STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                    Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
                    HandJoints, HandBend, Scene, MacroCall, MacroDef)
 

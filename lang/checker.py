@@ -208,8 +208,15 @@ class _Checker:
         pops: list = []
         if reg in A.CURSORS:
             if reg == "K":
+                if type(src) is A.Register and src.reg == "K" and not src.pop:
+                    if self.state.depth["K"] == 0:  # k:←k: pushes K:'s top again
+                        raise _Fail("K: is empty: nothing has been killed")
+                    self._push_cursor("K")
+                    self.state.defaults = defaults
+                    return
                 raise _Fail("K: is set by kill, not by assignment",
-                            hint="k:↑ restores the structure killed last")
+                            hint="k:↑ restores the structure killed last; k:←k: pushes it "
+                                 "again; purge empties K:")
             t = type(src)
             if t is A.Name:
                 pass
@@ -347,6 +354,9 @@ class _Checker:
             self._system(st.spec, "killed")
         self._push_cursor("K")
 
+    def _purge(self, st: A.Purge) -> None:
+        self.state.depth["K"] = 0
+
     def _copy(self, st: A.Copy) -> None:
         if st.spec is not None:
             self._node(st.spec)
@@ -426,7 +436,7 @@ class _Checker:
 
     HANDLERS = {
         A.Assign: _assign, A.Pop: _pop, A.Exchange: _exchange, A.Navigate: _navigate,
-        A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy,
+        A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
         A.Print: _print, A.Show: _show, A.MacroCall: _leftover, A.MacroDef: _leftover,

@@ -136,6 +136,7 @@ class _Text:
         A.Kill: lambda s, st: s._spec_opt("kill", st.spec),
         A.Copy: lambda s, st: s._spec_opt("copy", st.spec),
         A.Merge: lambda s, st: "merge",
+        A.Purge: lambda s, st: "purge",
         A.Free: lambda s, st: "free",
         A.Joy: lambda s, st: "joy",
         A.Save: lambda s, st: "save " + s.path(st.path),

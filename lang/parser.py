@@ -21,7 +21,7 @@ from .errors import Pos, PtrError, PtrSyntaxError, Source
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
-new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
+new rigid nonrigid independent kill copy merge purge free joy save load al use edit print show set
 hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
 rpart vtrans construct xpart ypart zpart amove dmove
 """.split())
@@ -204,6 +204,9 @@ class _Build(Transformer):
 
     def merge(self, children):
         return A.Merge(pos=self._p(children[0]))
+
+    def purge(self, children):
+        return A.Purge(pos=self._p(children[0]))
 
     def free(self, children):
         return A.Free(pos=self._p(children[0]))

@@ -310,14 +310,17 @@ class World:
         """Set XF without checks (the arm's reading of its own location)."""
         self._set(node, "xf", xf)
 
-    def set_abs(self, node: Node, x: Trans) -> None:
-        """Store absolute, by the memo's algorithm: rigid parents move."""
+    def set_abs(self, node: Node, x: Trans) -> list[Node]:
+        """Store absolute, by the memo's algorithm: rigid parents move.  Returns the rigid
+        ancestors that moved with ``node`` (nearest first; [] when none did)."""
         n = node
         moved = [node.pname]
+        chain: list[Node] = []
         while n.how == RIGID and n.dad is not None:
             x = x * n.xf.inverse()
             n = n.dad
             moved.append(n.pname)
+            chain.append(n)
         if n.flags & NO_STORE:
             chain = " → ".join(moved)
             raise PtrRuntimeError(
@@ -330,6 +333,7 @@ class World:
             self._set(n, "xf", self.abs_loc(n.dad).inverse() * x)
         else:
             self._set(n, "xf", x)
+        return chain
 
     def affix(self, node: Node, dad: Node, how: int) -> None:
         """The memo's six steps: cycle check, absolute XF, unlink, HOWAFFIXED, relative XF, link."""
@@ -400,7 +404,10 @@ class World:
         return top
 
     def merge(self, node: Node, dad: Node) -> int:
-        """Move every son of ``node`` to ``dad``, keeping each affixment and XF.  Returns the count."""
+        """The memo's merge: unlink every son of ``node`` and make the corresponding
+        affixment to ``dad`` — the affixment operation (steps 1–6) on each son, eldest first,
+        with the son's own link type — so every merged node keeps its absolute location.
+        Returns the count."""
         if node is dad:
             raise PtrRuntimeError(f"cannot merge {node.pname} into itself (N: and D: are the same node)")
         if self.is_ancestor(node, dad):
@@ -414,8 +421,7 @@ class World:
             if s.flags & NO_AFFIX:
                 raise PtrRuntimeError(f"cannot merge: {s.pname} cannot be re-affixed")
         for s in sons:
-            self._unlink(s)
-            self._link_youngest(s, dad)
+            self.affix(s, dad, s.how)
         return len(sons)
 
     def graft(self, src: "World", node: Node, dad: Node, how: int, xf: Trans) -> Node:
@@ -449,14 +455,15 @@ class World:
 def initial_world(fiducial: Trans = IDENTITY, arm: Trans = IDENTITY,
                   pointer: Trans = IDENTITY) -> World:
     """The tree when the system is turned on: WORLD with FIDUCIAL (rigid, at its
-    known place), ARM (its XF the manipulator's location) and POINTER (rigid under
-    ARM, its XF the believed tip offset)."""
+    known place), ARM (its XF the manipulator's location) and POINTER (nonrigid under
+    ARM, as Figure 1 shows it: a bendy pointer changes without moving the arm; its XF
+    the believed tip offset)."""
     w = World()
     w.root.flags |= SYSTEM
     fid = w.add("FIDUCIAL", w.root, RIGID, fiducial)
     fid.flags = NO_KILL | SYSTEM
     a = w.add("ARM", w.root, NONRIGID, arm)
     a.flags = NO_KILL | NO_AFFIX | NO_STORE | SYSTEM
-    p = w.add("POINTER", a, RIGID, pointer)
+    p = w.add("POINTER", a, NONRIGID, pointer)
     p.flags = NO_KILL | SYSTEM
     return w

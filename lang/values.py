@@ -220,19 +220,20 @@ class Trans:
 
     # -- typeout --------------------------------------------------------------
     def angles(self) -> tuple[float, float, float]:
-        """(w, θ, φ) in degrees, canonical: θ in [0,180], at θ = 0 or 180, φ = 0."""
+        """(w, θ, φ) in degrees, canonical: θ in [0,180]; at θ = 0 or 180, w = 0 and φ
+        carries the turn about z (the memo types the rpart of ``t 0 180 30 1 3 5`` as
+        ``T 0 180 30 0 0 0``)."""
         R = self.R
         s = math.hypot(R[0, 2], R[1, 2])
         theta = math.degrees(math.atan2(s, R[2, 2]))
         if s < 1e-12:
-            if R[2, 2] > 0:  # θ = 0: R = Rz(w + φ)
+            w = 0.0
+            if R[2, 2] > 0:  # θ = 0: R = Rz(φ)
                 theta = 0.0
-                w = math.degrees(math.atan2(R[1, 0], R[0, 0]))
-            else:  # θ = 180: R = Rz(w) Ry(180) Rz(φ) = Rz(w - φ) Ry(180)
+                phi = math.degrees(math.atan2(R[1, 0], R[0, 0]))
+            else:  # θ = 180: R = Ry(180) Rz(φ) = [[-cφ, sφ, 0], [sφ, cφ, 0], [0, 0, -1]]
                 theta = 180.0
-                # Rz(w)Ry(180) = [[-cw, -sw, 0], [-sw, cw, 0], [0, 0, -1]]
-                w = math.degrees(math.atan2(-R[0, 1], R[1, 1]))
-            phi = 0.0
+                phi = math.degrees(math.atan2(R[1, 0], R[1, 1]))
         else:
             w = math.degrees(math.atan2(R[1, 2], R[0, 2]))
             phi = math.degrees(math.atan2(R[2, 1], -R[2, 0]))
@@ -332,8 +333,8 @@ def _binary(op: str, a: Value, b: Value) -> Value:
                 raise ValueError_("division by zero")
             return Scalar(x / y)
         if {ka, kb} == {"scalar", "vector"}:
-            if op == "/" and kb == "vector":
-                raise _undefined("/", a, b)
+            # element-wise, in either order (the memo: "performs the scalar operation
+            # element-wise"): 2 / v 1 2 4 is V 2 1 0.5
             va = a.v if ka == "vector" else a.value
             vb = b.v if kb == "vector" else b.value
             if op == "+":
@@ -342,7 +343,12 @@ def _binary(op: str, a: Value, b: Value) -> Value:
                 return Vector(va - vb)
             if op == "*":
                 return Vector(va * vb)
-            if vb == 0.0:
+            if kb == "vector":
+                zero = [n for n, c in zip("xyz", vb) if c == 0.0]
+                if zero:
+                    raise ValueError_(f"division by zero: the vector's {', '.join(zero)} "
+                                      f"{'element is' if len(zero) == 1 else 'elements are'} 0")
+            elif vb == 0.0:
                 raise ValueError_("division by zero")
             return Vector(va / vb)
         if ka == "vector" and kb == "vector":

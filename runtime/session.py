@@ -334,8 +334,14 @@ class Session:
         src = st.source
         if reg in A.CURSORS:
             if reg == "K":
+                if isinstance(src, A.Register) and src.reg == "K" and not src.pop:
+                    # k:←k: pushes K:'s top again: three of them flush all but the most
+                    # recently killed structure (the memo's idiom)
+                    self._push_cursor("K", self.cursor("K"))
+                    return
                 raise PtrRuntimeError("K: is set by kill, not by assignment",
-                                      hint="k:↑ restores the structure killed last")
+                                      hint="k:↑ restores the structure killed last; k:←k: "
+                                           "pushes it again; purge empties K:")
             if isinstance(src, A.Name):
                 node = self.node(src)
             elif isinstance(src, A.Register) and src.reg in A.CURSORS:
@@ -363,6 +369,9 @@ class Session:
             if not stack:
                 raise PtrRuntimeError("K: is empty: nothing has been killed", pos)
             node = stack.pop()
+            if node.alive:  # a second copy pushed by k:←k:, already restored
+                self.out(f"{node.pname} is already restored (K: held it more than once)")
+                return node
             note = self.world.unkill(node)
             if note:
                 self.out(note)
@@ -437,7 +446,12 @@ class Session:
         if isinstance(dest, A.RelLoc):
             self.world.set_xf(node, v)
         else:
-            self.world.set_abs(node, v)
+            moved = self.world.set_abs(node, v)
+            if moved:  # the memo's algorithm moves rigid parents: say so
+                top, between = moved[-1], moved[:-1]
+                via = (" through " + ", ".join(n.pname for n in between)) if between else ""
+                self.out(f"note: {top.pname} moved with {node.pname}, which is rigidly "
+                         f"affixed to it{via}")
         self.dirty = True
 
     # -- statements: the affixment editor -------------------------------------
@@ -471,6 +485,13 @@ class Session:
                         up = up.restore[0] if up.restore else up.dad
                     stack[i] = up or self.world.root
         self.dirty = True
+
+    def _x_Purge(self, st: A.Purge) -> None:
+        """Empty K: for good: the killed structures can no longer be restored."""
+        n = len(self.cursors["K"])
+        self.cursors["K"] = []
+        self.out(f"purged {n} killed structure{'s' if n != 1 else ''}" if n else
+                 "K: was empty")
 
     def _x_Copy(self, st: A.Copy) -> None:
         node = self.node(st.spec) if st.spec is not None else self.cursor("N")

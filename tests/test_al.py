@@ -200,7 +200,7 @@ def test_system_nodes_left_out_unless_asked():
     assert "not written: WORLD.ARM.POINTER.WIDGET" in text
     full = compile_al(w, w.root, include_system=True)
     assert "FRAME FIDUCIAL;" in full and "FRAME ARM, ARM_POINTER, ARM_POINTER_WIDGET;" in full
-    assert "AFFIX ARM_POINTER TO ARM RIGIDLY" in full
+    assert "AFFIX ARM_POINTER TO ARM NONRIGIDLY" in full  # Figure 1: +POINTER
     assert arm.flags & SYSTEM
 
 

@@ -17,8 +17,8 @@ def test_memo_example_25_4(run):
 
 def test_typein_typeout_round_trip(run):
     run("a:←t 0 180 30 1 3 5; print a:; dpart; print a:")
-    # canonical angles: at θ = 180, φ = 0 and w takes the rest
-    assert run.output == ["T -30 180 0 1 3 5", "V 1 3 5"]
+    # canonical angles: at θ = 0 or 180, w = 0 and φ takes the rest (the memo's own typeout)
+    assert run.output == ["T 0 180 30 1 3 5", "V 1 3 5"]
     run.output.clear()
     run("a:←t 0 180 30 1 3 5; rpart; print a:")
     t = Trans.from_angles(0, 180, 30, 0, 0, 0)
@@ -154,7 +154,7 @@ def test_typeout_reads_back(t):
     w, th, ph, x, y, z = map(float, text.split()[1:])
     assert 0 <= th <= 180 and -180 < w <= 180 and -180 < ph <= 180
     if th in (0.0, 180.0):
-        assert ph == 0.0
+        assert w == 0.0
     back = Trans.from_angles(w, th, ph, x, y, z)
     dp, da = distance(back, t)
     assert dp < 1e-9 and da < 1e-6

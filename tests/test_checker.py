@@ -101,7 +101,7 @@ def test_underflow_messages():
     ("a:←v 1 2 3; a:←t 0 0 0 1 2 3", "*", "* is undefined for vector and trans"),
     ("a:←v 1 2 3; a:←v 1 2 3", "/", "/ is undefined for vector and vector"),
     ("a:←t 0 0 0 1 2 3; a:←t 0 0 0 1 2 3", "+", "+ is undefined for trans and trans"),
-    ("a:←1; a:←v 1 2 3", "/", "/ is undefined for scalar and vector"),
+    ("a:←v 1 2 3; a:←t 0 0 0 1 2 3", "/", "/ is undefined for vector and trans"),
     ("a:←1; a:←t 0 0 0 0 0 0", "*", "* is undefined for scalar and trans"),
     ("a:←1; a:←2", "cross", "cross is undefined for scalar and scalar"),
     ("a:←v 1 2 3", "inverse", "inverse is undefined for vector"),

@@ -11,7 +11,7 @@ from conftest import Run
 
 
 def test_initial_tree(run):
-    assert run.shape() == ("-WORLD", [("*FIDUCIAL", []), ("+ARM", [("*POINTER", [])])])
+    assert run.shape() == ("-WORLD", [("*FIDUCIAL", []), ("+ARM", [("+POINTER", [])])])  # Figure 1
     for c in "NDPRT":
         assert run.cur(c) == "WORLD"
     assert run.cur("M") == "ARM"
@@ -118,7 +118,6 @@ def test_system_nodes_are_protected(run):
     assert "cannot be re-affixed" in run.fails("n:←arm; rigid").message
     assert "would move WORLD" in run.fails("|fiducial←t 0 0 0 1 2 3").message
     assert "cannot be stored into" in run.fails("@arm←t 0 0 0 1 2 3").message
-    assert "would move ARM" in run.fails("|pointer←t 0 0 0 1 2 3").message
     assert "system's own" in run.fails("new arm").message
 
 
@@ -202,9 +201,19 @@ kill
     assert run.shape()[1][2:] == [
         ("+BOX", [("*HOLE1", [("+APPROACH", [])]), ("*HOLE2", []), ("+GRASP", []),
                   ("+BOTTOM", []), ("+COVER", holes), ("+GASKET", holes)])]
-    # HOLE1 sits in the corresponding position in COVER: same relative trans
-    box_hole1 = run.node("box").children()[0]
-    assert run.s.world.find(["COVER", "HOLE1"], run.s.world.root).xf == box_hole1.xf
+    # merge is the affixment operation per son: the holes of COVER and GASKET lie exactly
+    # where BOX's holes lie ("in the corresponding position")
+    w = run.s.world
+    box = w.find(["BOX"], w.root)
+    originals = {n.pname: n for n in box.children()}
+    for hole in ("HOLE1", "HOLE2"):
+        box_hole = originals[hole]
+        for part in ("COVER", "GASKET"):
+            moved = w.find([part, hole], w.root)
+            assert w.abs_loc(moved).isclose(w.abs_loc(box_hole)), (part, hole)
+            assert moved.how == box_hole.how
+    approach = originals["HOLE1"].son
+    assert w.abs_loc(w.find(["COVER", "HOLE1", "APPROACH"], w.root)).isclose(w.abs_loc(approach))
     # now HOLE1 is in three places under BOX, and box.hole1 says so
     assert "ambiguous" in run.fails("n:←box.hole1").message
     run.s.world.check()

@@ -126,7 +126,7 @@ def test_build_subpart_hierarchy_regions():
     ]
     tree = seen["tree"]
     names = [l[13:].split(" at ")[0] for l in tree]
-    assert names == ["WORLD", "  *FIDUCIAL", "  +ARM", "    *POINTER", "  +BRACKET", "    *BORE",
+    assert names == ["WORLD", "  *FIDUCIAL", "  +ARM", "    +POINTER", "  +BRACKET", "    *BORE",
                      "    *HANDLE", "  +BEAM", "    *BORE", "  +BOLT", "    *GRASP"]
     labels = {l[13:].split(" at ")[0].strip(): l[:13].strip() for l in tree}
     assert labels["+BOLT"] == "D:"
@@ -326,7 +326,7 @@ def test_jog_moves_the_arm_and_journals_hand_joints(workcell, tmp_path):
     assert out["turned"] < 1e-6
     assert "step 0.5 inches" in out["panel"] and "Enter: stop arm" in out["panel"]
     before, during = out["tree while jogging"]
-    assert any(l.startswith("M:") and "*POINTER" in l for l in during)
+    assert any(l.startswith("M:") and "+POINTER" in l for l in during)
     arm_line = next(i for i, l in enumerate(before) if "+ARM" in l)
     assert before[arm_line] != during[arm_line]          # the region follows the arm
     text = path.read_text()

@@ -154,7 +154,7 @@ def test_load_an_al_file_into_world(tmp_path, monkeypatch):
     assert tops["+BEAM"] == [("*BORE", [])]
     assert "+BOLT" in tops
     from pointing.lang.values import Trans
-    assert r.node("bracket.bore").xf.typeout() == "T 180 180 0 5.1 2 0"
+    assert r.node("bracket.bore").xf.typeout() == "T 0 180 180 5.1 2 0"
     assert r.s.world.abs_loc(r.node("beam")) == Trans.from_angles(0, 0, 0, 10, 60, 0)
 
 
