@@ -1,0 +1,316 @@
+"""Jog mode: ``free``/``joy`` with nothing queued hands the arm to the keyboard.
+
+The statement waits on the worker thread (:meth:`Jogger.wait`) while the person
+presses keys on the screen's thread; each key is one motion of the arm
+(:meth:`Jogger.step`), made while the worker waits, so the session is still.
+Enter is the memo's "stop arm" button (the statement carries on from where the
+arm is); Ctrl-C cancels (the arm goes back to where jog mode began).
+
+Two ways to jog (``j`` switches):
+
+* Cartesian: x/X y/Y z/Z move M: −/+ along the jog frame's axes, a/A b/B c/C turn it
+  about them, through M:'s origin.  ``f`` cycles the jog frame: R:'s node (the
+  memo's motion reference; the default), WORLD, or the tool (M:'s own axes).
+* joint by joint: the digits pick a joint, x/X move it −/+ (degrees, or lengths for a
+  prismatic joint).
+
+``+``/``-`` walk the ladder of step sizes.  Nothing here imports prompt_toolkit
+except :meth:`Jogger.add_bindings`.
+"""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from pointing.lang.errors import PtrError, PtrRuntimeError
+from pointing.lang.values import Trans, fmt_number, rot_x, rot_y, rot_z
+
+# Jog steps: (length in the session's units, angle in degrees); + and - walk the ladder.
+JOG_STEPS = ((0.001, 0.01), (0.01, 0.1), (0.1, 1.0), (0.5, 2.0), (1.0, 5.0), (2.0, 10.0),
+             (5.0, 15.0), (10.0, 30.0))
+JOG_DEFAULT = 3
+#: The jog frames, in the order ``f`` cycles through them.
+JOG_FRAMES = ("R:", "WORLD", "tool")
+#: The Cartesian keys: key → (move | turn, axis, sign).
+CARTESIAN_KEYS = {"x": ("move", 0, -1), "X": ("move", 0, 1), "y": ("move", 1, -1),
+                  "Y": ("move", 1, 1), "z": ("move", 2, -1), "Z": ("move", 2, 1),
+                  "a": ("turn", 0, -1), "A": ("turn", 0, 1), "b": ("turn", 1, -1),
+                  "B": ("turn", 1, 1), "c": ("turn", 2, -1), "C": ("turn", 2, 1)}
+
+
+@dataclass
+class JogState:
+    """One open jog mode: the statement that opened it and what has happened since."""
+    word: str                 # free | joy
+    q_start: np.ndarray
+    done: threading.Event = field(default_factory=threading.Event)
+    cancelled: bool = False
+    message: str = ""
+    moves: int = 0
+
+
+class CancellableArm:
+    """The arm, with Ctrl-C stopping a statement at its next motion.
+
+    Every motion method checks the cancel flag first; everything else passes through."""
+
+    MOTIONS = ("move_to_pose", "move_to_q", "move_to_joints", "person_moves_to", "execute")
+
+    def __init__(self, arm, cancel: threading.Event):
+        self._arm = arm
+        self._cancel = cancel
+
+    def __getattr__(self, name):
+        attr = getattr(self._arm, name)
+        if name in self.MOTIONS:
+            def checked(*args, **kw):
+                if self._cancel.is_set():
+                    raise PtrRuntimeError("interrupted (Ctrl-C): the arm did not make this motion")
+                return attr(*args, **kw)
+            return checked
+        return attr
+
+
+def joint_kinds(arm) -> tuple[str, ...]:
+    """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
+    kinds = getattr(arm, "joint_kinds", None)
+    if kinds:
+        return tuple(kinds)
+    n = len(arm.q)
+    return tuple("prismatic" if i == 2 and n == 6 else "revolute" for i in range(n))
+
+
+def _move_joints(arm, q) -> None:
+    """A joint motion, by whichever name this arm gives it."""
+    if hasattr(arm, "move_to_joints"):
+        arm.move_to_joints(q)
+    else:
+        arm.move_to_q(q)
+
+
+class Jogger:
+    """The state of jog mode and the motions its keys make.
+
+    ``refresh()`` is called after each motion (to redraw), ``note(text)`` writes to the
+    terminal region; ``cancel`` is the screen's Ctrl-C flag."""
+
+    def __init__(self, core, *, refresh: Callable[[], None], note: Callable[[str], None],
+                 cancel: threading.Event):
+        self.core = core
+        self.active: JogState | None = None
+        self.level = JOG_DEFAULT
+        self.frame = JOG_FRAMES[0]
+        self.joint_mode = False
+        self.joint = 0                      # the joint the digits picked (0-based)
+        self.loop = None                    # the screen's event loop, once it runs
+        self.closing: Callable[[], bool] = lambda: False
+        self._refresh = refresh
+        self._note = note
+        self._cancel = cancel
+
+    # -- the worker's side -----------------------------------------------------------
+    def wait(self, session, stmt) -> None:
+        """Called on the worker thread by free/joy: open jog mode, wait for the person."""
+        js = JogState(type(stmt).__name__.lower(), np.array(session.arm.q, dtype=float))
+        if self._cancel.is_set():
+            raise PtrRuntimeError(f"interrupted (Ctrl-C): {js.word} did not open jog mode")
+        if self.loop is None or self.closing():
+            raise PtrRuntimeError(f"{js.word}: the screen is closing")
+        self.loop.call_soon_threadsafe(self._start, js)
+        js.done.wait()
+        if js.cancelled:
+            raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); the arm is back where it was")
+
+    def _start(self, js: JogState) -> None:
+        self.active = js
+        self._refresh()
+
+    # -- the keys (the screen's thread, while the worker waits) ---------------------
+    def bigger(self) -> None:
+        self.level = min(self.level + 1, len(JOG_STEPS) - 1)
+
+    def smaller(self) -> None:
+        self.level = max(self.level - 1, 0)
+
+    def next_frame(self) -> None:
+        self.frame = JOG_FRAMES[(JOG_FRAMES.index(self.frame) + 1) % len(JOG_FRAMES)]
+
+    def toggle_joints(self) -> None:
+        self.joint_mode = not self.joint_mode
+
+    def pick_joint(self, i: int) -> None:
+        s = self.core.session
+        if self.active is None:
+            return
+        n = len(s.arm.q)
+        if 0 <= i < n:
+            self.joint = i
+            self.joint_mode = True
+            self.active.message = ""
+        else:
+            self.active.message = f"this arm has joints 1 … {n}"
+
+    def key(self, key: str) -> None:
+        """x/X … c/C: a Cartesian step, or in joint mode x/X a step of the picked joint."""
+        kind, axis, sign = CARTESIAN_KEYS[key]
+        if self.joint_mode:
+            if kind == "move" and axis == 0:
+                self.joint_step(self.joint, sign)
+            elif self.active is not None:
+                self.active.message = "joint mode: x/X move the joint; j goes back to x y z"
+                self._refresh()
+            return
+        self.step(kind, axis, sign)
+
+    def _axes(self, s, m) -> np.ndarray:
+        """The rotation whose columns are the jog frame's axes, in WORLD."""
+        if self.frame == "WORLD":
+            return np.eye(3)
+        if self.frame == "tool":
+            return s.world.abs_loc(m).R
+        return s.world.abs_loc(s.cursor("R")).R
+
+    def step(self, kind: str, axis: int, sign: int) -> None:
+        """Move M: along, or turn it about, the jog frame's axis ``axis``."""
+        j = self.active
+        if j is None:
+            return
+        s = self.core.session
+        length, angle = JOG_STEPS[self.level]
+        j.message = ""
+        s.sync_arm()
+        m = s.cursor("M")
+        try:
+            rel = s.carried(m)
+        except PtrError:
+            m, rel = s.node_arm, Trans.identity()
+            j.message = "M: is not carried by the arm: jogging ARM"
+        axes = self._axes(s, m)
+        abs_m = s.world.abs_loc(m)
+        if kind == "move":
+            e = np.zeros(3)
+            e[axis] = sign * length
+            target_m = Trans(abs_m.R, abs_m.p + axes @ e)
+        else:
+            rot = (rot_x, rot_y, rot_z)[axis](sign * angle)
+            target_m = Trans(axes @ rot @ axes.T @ abs_m.R, abs_m.p)
+        target_arm = target_m * rel.inverse()
+        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm)))
+
+    def joint_step(self, i: int, sign: int) -> None:
+        """Move joint ``i`` by one step (the angle step, or the length step if prismatic)."""
+        j = self.active
+        if j is None:
+            return
+        s = self.core.session
+        length, angle = JOG_STEPS[self.level]
+        j.message = ""
+        q = np.array(s.arm.q, dtype=float)
+        if joint_kinds(s.arm)[i] == "prismatic":
+            q[i] += sign * length * s.metres
+        else:
+            q[i] += np.radians(sign * angle)
+        self._motion(lambda: _move_joints(s.arm, q))
+
+    def _motion(self, fn) -> None:
+        j = self.active
+        s = self.core.session
+        try:
+            fn()
+            j.moves += 1
+        except PtrError as e:
+            j.message = e.message
+        except Exception as e:
+            if type(e).__name__ != "ArmError":
+                raise
+            j.message = f"{e} — the arm stays"
+        s.sync_arm()
+        self._refresh()
+
+    def stop(self) -> None:
+        """Enter: the memo's "stop arm" button."""
+        j = self.active
+        if j is None:
+            return
+        self.active = None
+        self._note(f"(stop arm: {j.moves} jog step{'s' if j.moves != 1 else ''})")
+        j.done.set()
+
+    def cancel(self) -> None:
+        """Ctrl-C: the arm goes back to where jog mode began; the statement fails."""
+        j = self.active
+        if j is None:
+            return
+        s = self.core.session
+        try:
+            _move_joints(s.arm, j.q_start)
+        except Exception as e:  # pragma: no cover - the start was a valid place
+            self._note(f"the arm could not go back: {e}")
+        s.sync_arm()
+        self.active = None
+        j.cancelled = True
+        j.done.set()
+
+    def abandon(self) -> None:
+        """The screen is closing: let the waiting statement fail."""
+        if self.active is not None:
+            self.active.cancelled = True
+            self.active.done.set()
+
+    # -- the panel -------------------------------------------------------------------
+    def panel(self, units: str, joints: str) -> list[tuple[str, str]]:
+        """The jog panel's three lines (style, text)."""
+        j = self.active
+        if j is None:
+            return []
+        s = self.core.session
+        length, angle = JOG_STEPS[self.level]
+        steps = f"{j.moves} step{'s' if j.moves != 1 else ''}"
+        step = f"step {fmt_number(length)} {units} / {fmt_number(angle)}°"
+        if self.joint_mode:
+            labels = _joint_labels(s.arm)
+            head = (f" JOG ({j.word}) joint {self.joint + 1} ({labels[self.joint]})   {step}   "
+                    f"{steps}\n")
+            keys = (f" 1-{len(labels)} pick a joint   x/X move it −/+   j: x y z   +/- step   "
+                    "Enter: stop arm   Ctrl-C: cancel\n")
+        else:
+            try:
+                m = s.cursor("M").pname
+                frame = {"R:": f"R: {s.cursor('R').pname}'s", "WORLD": "WORLD's",
+                         "tool": f"the tool's ({m})"}[self.frame]
+            except PtrError:  # pragma: no cover
+                m, frame = "ARM", "WORLD's"
+            head = f" JOG ({j.word}): M: {m} along/about {frame} axes   {step}   {steps}\n"
+            keys = (" x/X y/Y z/Z move −/+   a/A b/B c/C turn −/+   +/- step   f frame   "
+                    "j joints   Enter: stop arm   Ctrl-C: cancel\n")
+        last = ("class:jog.error", f" {j.message}") if j.message else ("", f" joints {joints}")
+        return [("", head), ("", keys), last]
+
+    # -- the key bindings ------------------------------------------------------------
+    def add_bindings(self, kb, jogging) -> None:
+        """Jog mode's keys on ``kb`` under the filter ``jogging``; every other key is ignored."""
+        from prompt_toolkit.keys import Keys
+
+        for key in CARTESIAN_KEYS:
+            kb.add(key, filter=jogging)(lambda event, key=key: self.key(key))
+        for d in range(1, 10):
+            kb.add(str(d), filter=jogging)(lambda event, d=d: self.pick_joint(d - 1))
+        kb.add("+", filter=jogging)(lambda event: self.bigger())
+        kb.add("=", filter=jogging)(lambda event: self.bigger())
+        kb.add("-", filter=jogging)(lambda event: self.smaller())
+        kb.add("_", filter=jogging)(lambda event: self.smaller())
+        kb.add("f", filter=jogging)(lambda event: self.next_frame())
+        kb.add("j", filter=jogging)(lambda event: self.toggle_joints())
+        kb.add("enter", filter=jogging)(lambda event: self.stop())
+        kb.add(Keys.Any, filter=jogging)(lambda event: None)
+
+
+def _joint_labels(arm) -> list[str]:
+    n = len(arm.q)
+    kinds = joint_kinds(arm)
+    if n == 6 and kinds[2] == "prismatic":
+        return ["θ1", "θ2", "d3", "θ4", "θ5", "θ6"]
+    return [("d" if k == "prismatic" else "θ") + str(i + 1) for i, k in enumerate(kinds)]

@@ -1,0 +1,134 @@
+"""``ptr repl``: start a session, replay a journal, open a new one, choose the mode."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from pointing.lang.errors import PtrError
+from pointing.runtime import journal as J
+from pointing.runtime.repl.core import ReplCore
+from pointing.runtime.repl.pipe import run_pipe
+
+def _utf8(stream):
+    enc = (getattr(stream, "encoding", None) or "").lower().replace("-", "")
+    if enc != "utf8" and hasattr(stream, "reconfigure"):
+        try:
+            stream.reconfigure(encoding="utf-8", errors="replace")
+        except (ValueError, OSError):  # pragma: no cover
+            pass
+
+
+def _history():
+    from prompt_toolkit.history import FileHistory, InMemoryHistory
+    path = J.history_path()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.touch(exist_ok=True)
+        return FileHistory(str(path))
+    except OSError:
+        return InMemoryHistory()
+
+
+def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path,
+                 view: bool = False):
+    from pointing.runtime.session import Session
+    session = Session(arm=None if no_arm else "default", scene=scene,
+                      search_path=[Path(d) for d in lib], base_dir=base_dir,
+                      view=view and not no_arm)
+    if session.view_url:
+        print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
+    return session
+
+
+def main(args) -> int:
+    """``ptr repl``: the full screen on a terminal, plain lines from a pipe."""
+    pipe = not (sys.stdin.isatty() and sys.stdout.isatty())
+    if pipe:
+        _utf8(sys.stdin)
+        _utf8(sys.stdout)
+    err = sys.stderr
+    resume_text = None
+    header = J.Header()
+    if args.resume:
+        try:
+            resume_text = Path(args.resume).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            print(f"ptr repl: cannot read the journal {args.resume}: "
+                  f"{getattr(e, 'strerror', None) or e}", file=err)
+            return 2
+        header = J.read_header(resume_text)
+    no_arm = bool(args.no_arm or header.no_arm)
+    scene = args.scene or header.scene
+    lib = list(args.lib or header.lib)
+    base_dir = Path.cwd()
+    if header.folder and Path(header.folder) != base_dir:
+        print(f"ptr repl: note: the journal was written in {header.folder}; files it names are "
+              f"now looked for in {base_dir}", file=err)
+    if not pipe and not no_arm:
+        print("starting the arm (Drake)…", flush=True)
+    try:
+        session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
+                               view=bool(getattr(args, "view", False)))
+    except PtrError as e:
+        print(e.render(), file=err)
+        return 2
+    except Exception as e:
+        if type(e).__name__ == "ArmError":
+            print(f"ptr repl: cannot load the scene: {e}", file=err)
+            return 2
+        raise
+    core = ReplCore(session, base_dir=base_dir)
+
+    replay_errors = 0
+    replay_msgs: list[str] = []
+    if resume_text is not None:
+        ran, replay_errors = core.replay(resume_text, str(args.resume),
+                                         lambda e: replay_msgs.append(e.render()))
+        replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
+                           f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
+
+    # The journal.
+    own = J.Header(folder=str(base_dir), scene=str(Path(scene).resolve()) if scene else None,
+                   no_arm=no_arm, lib=[str(Path(d).resolve()) for d in lib])
+    same = bool(args.journal and args.resume
+                and Path(args.journal).resolve() == Path(args.resume).resolve())
+    try:
+        if args.resume and (same or not args.journal) and J.is_journal(resume_text):
+            journal = J.Journal.append_to(Path(args.resume))
+        else:
+            # A new journal; a resumed script that is not a journal is copied, not appended to.
+            journal = J.Journal.create(Path(args.journal) if args.journal else J.new_journal_path(),
+                                       own)
+            if resume_text is not None:
+                journal.comment(f"replayed from {args.resume}:")
+                journal.write([resume_text])
+    except FileExistsError:
+        print(f"ptr repl: the journal {args.journal} already exists; carry it on with "
+              f"--resume {args.journal}, or name another file", file=err)
+        return 2
+    except OSError as e:
+        print(f"ptr repl: cannot write a journal ({e.strerror or e}); carrying on without one",
+              file=err)
+        journal = None
+    core.journal = journal
+    where = f"journal: {journal.path}" if journal else "journal: none"
+
+    try:
+        if pipe:
+            print(where, file=err, flush=True)
+            for m in replay_msgs:
+                print(m, file=err, flush=True)
+            return run_pipe(core, sys.stdin, sys.stdout, err, errors=replay_errors)
+        from pointing.runtime.repl.screen import Screen  # prompt_toolkit only for the screen
+        screen = Screen(core, history=_history())
+        screen.note(where)
+        for m in replay_msgs:
+            screen.note(m)
+        screen.note("the memo's pointing system; type help for the commands")
+        print(where, flush=True)
+        status = screen.run()
+        print(where, flush=True)
+        return status
+    finally:
+        if journal is not None:
+            journal.close()

@@ -1,0 +1,485 @@
+"""The full screen: the prompt_toolkit application of the interactive interpreter.
+
+Figure 1's three regions (the affixment editor region, the tree from T:; the
+arithmetic region, the top three values of A: and B:; the terminal region, the
+last commands and their output), the input line with its ``*`` prompt, the jog
+panel and a status line.  Statements run on one worker thread, so that jog mode
+(``free``/``joy`` with nothing queued) can take the keyboard while the
+statement waits for the "stop arm" button; the regions are drawn from a
+:class:`~pointing.runtime.repl.core.View` taken at safe points (after each
+statement, after each jog step), never while the worker changes the tree.
+"""
+from __future__ import annotations
+
+import asyncio
+import threading
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+
+from pointing.lang.errors import PtrError
+from pointing.lang.parser import parse
+from pointing.runtime.repl.completion import make_completer, make_lexer
+from pointing.runtime.repl.core import ReplCore, needs_more, repl_command, statement_texts
+from pointing.runtime.repl.help import help_text
+from pointing.runtime.repl.jog import CancellableArm, Jogger
+
+PROMPT = "* "
+CONTINUATION = ". "
+LOG_LIMIT = 3000          # lines kept in the terminal region
+
+STYLE = {
+    "title": "reverse bold",
+    "status": "reverse",
+    "tree.label": "bold ansicyan",
+    "tree.n": "bold",
+    "tree.mark": "ansiyellow bold",
+    "tree.name": "bold",
+    "tree.at": "",
+    "arith": "",
+    "log.echo": "",
+    "log.error": "ansired",
+    "log.warning": "ansimagenta",
+    "log.note": "ansibrightblack",
+    "jog": "bg:ansiyellow ansiblack",
+    "jog.error": "bg:ansiyellow ansired bold",
+    "confirm": "bg:ansired ansiwhite bold",
+    "prompt": "bold",
+    "pt.comment": "ansibrightblack italic",
+    "pt.string": "ansigreen",
+    "pt.frame": "ansigreen",
+    "pt.register": "ansicyan bold",
+    "pt.arrow": "ansiyellow bold",
+    "pt.number": "ansiblue",
+    "pt.op": "ansiyellow",
+    "pt.loc": "ansiyellow",
+    "pt.param": "ansimagenta",
+    "pt.keyword": "bold",
+    "pt.literal": "ansiblue bold",
+    "pt.name": "",
+    "pt.macro": "ansimagenta bold",
+    "pt.other": "ansired",
+}
+
+
+class Screen:
+    """The prompt_toolkit application: Figure 1's three regions, the input line,
+    jog mode, and the worker thread that runs statements."""
+
+    def __init__(self, core: ReplCore, *, input=None, output=None, history=None,
+                 full_screen: bool = True):
+        from prompt_toolkit.application import Application
+        from prompt_toolkit.buffer import Buffer
+        from prompt_toolkit.data_structures import Point
+        from prompt_toolkit.filters import Condition
+        from prompt_toolkit.history import InMemoryHistory
+        from prompt_toolkit.layout import (ConditionalContainer, Float, FloatContainer, HSplit,
+                                           Layout, ScrollOffsets, Window)
+        from prompt_toolkit.layout.controls import BufferControl, FormattedTextControl
+        from prompt_toolkit.layout.dimension import Dimension as D
+        from prompt_toolkit.layout.menus import CompletionsMenu
+        from prompt_toolkit.styles import Style
+
+        self.core = core
+        s = core.session
+        self.cancel = threading.Event()
+        if s.has_arm and not isinstance(s.arm, CancellableArm):
+            s.arm = CancellableArm(s.arm, self.cancel)
+        s.out = self._out
+        s.warn = self._warn
+        s.interactive = True
+        core.on_motion = self._refresh_from_worker
+        self.log: list[tuple[str, str]] = []
+        self.pending: deque = deque()
+        self.busy = False
+        self.confirm: str | None = None
+        self.accepted = 0
+        self.tree_scroll: int | None = None
+        self.exit_status = 0
+        self.view = core.view()
+        self._tree_drawn = self.view         # what the regions last drew
+        self._log_drawn = 0
+        self.loop: asyncio.AbstractEventLoop | None = None
+        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+        self.jogger = Jogger(core, refresh=self._refresh_from_worker, note=self.note,
+                             cancel=self.cancel)
+        self.jogger.closing = lambda: self.app.is_done
+        core.jogger = self.jogger.wait
+
+        self.buffer = Buffer(multiline=True, history=history or InMemoryHistory(),
+                             completer=make_completer(lambda: self.view, lambda: core.frames),
+                             complete_while_typing=False, name="input")
+        jogging = Condition(lambda: self.jog is not None)
+        confirming = Condition(lambda: self.confirm is not None)
+
+        def region_title(text_fn):
+            return Window(FormattedTextControl(text_fn), height=1, style="class:title")
+
+        self.tree_window = Window(
+            FormattedTextControl(self._tree_fragments, show_cursor=False,
+                                 get_cursor_position=lambda: Point(0, self._tree_focus(drawn=True))),
+            height=D(min=3, weight=3), wrap_lines=False,
+            scroll_offsets=ScrollOffsets(top=1, bottom=1))
+        arith_window = Window(FormattedTextControl(self._arith_fragments, show_cursor=False),
+                              height=lambda: D.exact(max(len(self.view.arith), 1)),
+                              style="class:arith")
+        self.log_window = Window(
+            FormattedTextControl(self._log_fragments, show_cursor=False,
+                                 get_cursor_position=lambda: Point(0, max(self._log_drawn - 1, 0))),
+            height=D(min=3, weight=2), wrap_lines=True)
+        jog_window = ConditionalContainer(
+            Window(FormattedTextControl(self._jog_fragments), height=D.exact(3), style="class:jog"),
+            filter=jogging)
+        confirm_window = ConditionalContainer(
+            Window(FormattedTextControl(self._confirm_fragments), height=1, style="class:confirm"),
+            filter=confirming)
+        self.input_window = Window(
+            BufferControl(self.buffer, lexer=make_lexer(lambda: self.view.macros)),
+            height=D(min=1, max=8), dont_extend_height=True,
+            get_line_prefix=lambda n, wrap: [("class:prompt", PROMPT if n == 0 else CONTINUATION)])
+        body = HSplit([
+            region_title(self._affix_title), self.tree_window,
+            region_title(lambda: " ARITHMETIC SECTION"), arith_window,
+            region_title(lambda: " TERMINAL"), self.log_window,
+            jog_window, confirm_window, self.input_window,
+            Window(FormattedTextControl(self._status_fragments), height=1, style="class:status"),
+        ])
+        root = FloatContainer(body, floats=[Float(xcursor=True, ycursor=True,
+                                                  content=CompletionsMenu(max_height=8))])
+        self.app = Application(layout=Layout(root, focused_element=self.input_window),
+                               key_bindings=self._bindings(jogging, confirming),
+                               style=Style.from_dict(STYLE), full_screen=full_screen,
+                               input=input, output=output, mouse_support=False)
+
+    # -- regions ---------------------------------------------------------------
+    def _affix_title(self):
+        return f" AFFIXMENT EDITOR  (lengths in {self.view.units}, angles in degrees)"
+
+    def _tree_focus(self, drawn: bool = False) -> int:
+        """The tree line to keep in sight: N:'s, unless the person scrolled.  With
+        ``drawn``, of the view last drawn (the worker may have replaced it since)."""
+        v = self._tree_drawn if drawn else self.view
+        if self.tree_scroll is not None:
+            return min(max(self.tree_scroll, 0), max(len(v.tree) - 1, 0))
+        return min(v.n_line, max(len(v.tree) - 1, 0))
+
+    def _tree_fragments(self):
+        from pointing.runtime.display import MARGIN
+        out = []
+        self._tree_drawn = v = self.view
+        for lab, indent, mark, name, rest, is_n in v.tree:
+            line_style = "class:tree.n" if is_n else ""
+            out.append(("class:tree.label", f"{lab:<{MARGIN}}"))
+            out.append((line_style, indent))
+            if mark:
+                out.append(("class:tree.mark", mark))
+            out.append(("class:tree.name " + line_style, name))
+            out.append(("class:tree.at " + line_style, rest))
+            out.append(("", "\n"))
+        return out[:-1] if out else []
+
+    def tree_text(self) -> list[str]:
+        """The affixment region as plain lines (for tests and for reading)."""
+        from pointing.runtime.display import MARGIN
+        return [f"{lab:<{MARGIN}}{indent}{mark}{name}{rest}"
+                for lab, indent, mark, name, rest, _ in self.view.tree]
+
+    def _arith_fragments(self):
+        return [("", "\n".join(self.view.arith))]
+
+    def arith_text(self) -> list[str]:
+        return list(self.view.arith)
+
+    def _log_fragments(self):
+        out = []
+        lines = list(self.log)
+        self._log_drawn = len(lines)
+        for style, line in lines:
+            out.append((style, line))
+            out.append(("", "\n"))
+        return out[:-1] if out else []
+
+    def log_text(self) -> list[str]:
+        return [line for _, line in list(self.log)]
+
+    def _jog_fragments(self):
+        return self.jogger.panel(self.view.units, self.view.joints)
+
+    def _confirm_fragments(self):
+        path = self.core.journal.path if self.core.journal else None
+        where = " (the journal has them)" if path else ""
+        return [("", f" Unsaved changes since the last save{where}. Leave anyway? y/n ")]
+
+    def _status_fragments(self):
+        v = self.view
+        bits = []
+        if self.core.journal is not None:
+            bits.append(f"journal {self.core.journal.path}")
+        else:
+            bits.append("no journal")
+        bits.append(f"units {v.units}")
+        if v.queued:
+            bits.append(f"{v.queued} hand action{'s' if v.queued != 1 else ''} queued")
+        if v.dirty:
+            bits.append("unsaved changes")
+        if self.busy and self.jog is None:
+            bits.append("running…")
+        bits.append("help · Tab completes · Ctrl-D leaves")
+        return [("", " " + " | ".join(bits))]
+
+    # -- output (any thread) ---------------------------------------------------
+    def _add_log(self, style: str, text: str) -> None:
+        for line in text.split("\n"):
+            self.log.append((style, line))
+        if len(self.log) > LOG_LIMIT:
+            del self.log[: len(self.log) - LOG_LIMIT]
+        self.app.invalidate()
+
+    def _out(self, text: str) -> None:
+        self._add_log("", text)
+
+    def _warn(self, e: PtrError) -> None:
+        self._add_log("class:log.warning", e.render())
+
+    def _error(self, e: PtrError) -> None:
+        self._add_log("class:log.error", e.render())
+
+    def note(self, text: str) -> None:
+        self._add_log("class:log.note", text)
+
+    def _refresh_from_worker(self) -> None:
+        self.view = self.core.view()
+        self.app.invalidate()
+
+    # -- keys ------------------------------------------------------------------
+    def _bindings(self, jogging, confirming):
+        from prompt_toolkit.filters import has_completions
+        from prompt_toolkit.key_binding import ConditionalKeyBindings, KeyBindings, merge_key_bindings
+        from prompt_toolkit.key_binding.defaults import load_key_bindings
+        from prompt_toolkit.keys import Keys
+
+        editing = ~jogging & ~confirming
+        kb = KeyBindings()
+
+        @kb.add("enter", filter=editing)
+        def _(event):
+            self._accept()
+
+        @kb.add("escape", "enter", filter=editing)
+        def _(event):
+            self.buffer.insert_text("\n")
+
+        @kb.add("tab", filter=editing)
+        def _(event):
+            b = self.buffer
+            if b.complete_state:
+                b.complete_next()
+            else:
+                b.start_completion(insert_common_part=True)
+
+        @kb.add("s-tab", filter=editing & has_completions)
+        def _(event):
+            self.buffer.complete_previous()
+
+        @kb.add("c-c")
+        def _(event):
+            self._interrupt()
+
+        @kb.add("c-d", filter=editing)
+        def _(event):
+            if self.buffer.text:
+                self.buffer.delete()
+            elif self.busy:
+                self.pending.append(("cmd", ("quit", "")))
+            else:
+                self._request_quit()
+
+        @kb.add("pageup", filter=~confirming)
+        def _(event):
+            self.tree_scroll = self._tree_focus() - max(self._tree_height() - 2, 1)
+
+        @kb.add("pagedown", filter=~confirming)
+        def _(event):
+            self.tree_scroll = self._tree_focus() + max(self._tree_height() - 2, 1)
+
+        # Jog mode: the keys move the arm; everything else is ignored.
+        self.jogger.add_bindings(kb, jogging)
+
+        @kb.add("y", filter=confirming)
+        @kb.add("Y", filter=confirming)
+        def _(event):
+            self.confirm = None
+            self._leave()
+
+        @kb.add("n", filter=confirming)
+        @kb.add("N", filter=confirming)
+        @kb.add("escape", filter=confirming)
+        @kb.add("enter", filter=confirming)
+        def _(event):
+            self.confirm = None
+            self.note("(staying)")
+
+        @kb.add(Keys.Any, filter=confirming)
+        def _(event):
+            pass
+
+        return merge_key_bindings([ConditionalKeyBindings(load_key_bindings(), editing), kb])
+
+    def _tree_height(self) -> int:
+        info = self.tree_window.render_info
+        return info.window_height if info is not None else 10
+
+    # -- the input line --------------------------------------------------------
+    def _echo(self, text: str) -> None:
+        lines = text.rstrip("\n").split("\n")
+        self._add_log("class:log.echo", "\n".join(
+            (PROMPT if i == 0 else CONTINUATION) + line for i, line in enumerate(lines)))
+
+    def _accept(self) -> None:
+        text = self.buffer.text
+        if not text.strip():
+            self.buffer.reset()
+            return
+        cmd = repl_command(text)
+        if cmd is None and not self.busy:
+            try:
+                parse(text, "<input>")
+            except PtrError as e:
+                if needs_more(e):
+                    self.buffer.insert_text("\n")
+                    return
+        self._echo(text)
+        self.buffer.append_to_history()
+        self.buffer.reset()
+        self.accepted += 1
+        self.tree_scroll = None
+        self.pending.append(("cmd", cmd) if cmd else ("run", text))
+        if not self.busy:
+            self.busy = True
+            self.app.create_background_task(self._drain())
+
+    async def _drain(self) -> None:
+        loop = asyncio.get_running_loop()
+        try:
+            while self.pending:
+                kind, item = self.pending.popleft()
+                if kind == "cmd":
+                    if self._repl_command(*item):
+                        self.pending.clear()
+                        return
+                    continue
+                self.cancel.clear()
+                result = await loop.run_in_executor(self.executor, self._work, item)
+                if isinstance(result, tuple):          # ('more', text): give it back
+                    if not self.buffer.text:
+                        self.buffer.text = result[1].rstrip("\n") + "\n"
+                        self.buffer.cursor_position = len(self.buffer.text)
+                elif result:
+                    if self.buffer.text:
+                        self.buffer.append_to_history()
+                    self.buffer.text = result
+                    self.buffer.cursor_position = len(result)
+                self.app.invalidate()
+        except Exception as e:  # a bug: show it, keep the screen
+            self.pending.clear()
+            self._error(PtrError(f"internal error: {type(e).__name__}: {e}",
+                                 hint="please report this; the journal has what ran"))
+        finally:
+            self.busy = False
+            self.app.invalidate()
+
+    def _work(self, text: str):
+        """Run one accepted entry (on the worker thread)."""
+        core = self.core
+        try:
+            program = parse(text, "<input>")
+        except PtrError as e:
+            if needs_more(e):
+                return ("more", text)
+            self._error(e)
+            return None
+        pieces = statement_texts(program, text)
+        for i, (stmt, piece) in enumerate(pieces):
+            if self.cancel.is_set():
+                self.note("interrupted: the rest of the line was not run")
+                break
+            try:
+                core.run_statement(stmt, piece)
+            except PtrError as e:
+                self._error(e)
+                if i + 1 < len(pieces):
+                    self.note("(the rest of the line was not run)")
+                break
+            except Exception as e:  # a bug, not bad input: say so, keep the session
+                self._error(PtrError(f"internal error: {type(e).__name__}: {e}",
+                                     hint="the statement changed nothing; please report this"))
+                break
+            finally:
+                self.view = core.view()
+                self.app.invalidate()
+        return core.take_edit()
+
+    def _repl_command(self, name: str, arg: str) -> bool:
+        """Run help/quit/exit; True if the interpreter is leaving."""
+        if name == "help":
+            self._out(help_text(arg, self.core.session.table))
+            return False
+        return self._request_quit()
+
+    def _request_quit(self) -> bool:
+        if self.core.session.dirty:
+            self.confirm = "quit"
+            self.app.invalidate()
+            return False
+        self._leave()
+        return True
+
+    def _leave(self) -> None:
+        self.jogger.abandon()  # (quit is not reachable while jogging)
+        if not self.app.is_done:
+            self.app.exit(result=self.exit_status)
+
+    def _interrupt(self) -> None:
+        if self.jog is not None:
+            self.jogger.cancel()
+            self.cancel.set()
+            self.pending.clear()
+            return
+        if self.confirm is not None:
+            self.confirm = None
+            return
+        if self.busy:
+            self.cancel.set()
+            self.pending.clear()
+            self.note("^C (stopping at the next motion)")
+            return
+        if self.buffer.text:
+            self._add_log("class:log.note", PROMPT + self.buffer.text.split("\n")[0] + " ^C")
+        self.buffer.reset()
+
+    # -- jog mode (see jog.py) -------------------------------------------------
+    @property
+    def jog(self):
+        """The open jog mode (its state), or None."""
+        return self.jogger.active
+
+    @property
+    def jog_level(self) -> int:
+        return self.jogger.level
+
+    # -- running ---------------------------------------------------------------
+    def idle(self) -> bool:
+        return not self.busy and not self.pending and self.jog is None
+
+    async def run_async(self) -> int:
+        self.loop = self.jogger.loop = asyncio.get_running_loop()
+        try:
+            result = await self.app.run_async()
+        finally:
+            self.jogger.abandon()
+            self.executor.shutdown(wait=True)
+        return result if isinstance(result, int) else 0
+
+    def run(self) -> int:
+        return asyncio.run(self.run_async())
+
+

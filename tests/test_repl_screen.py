@@ -1,0 +1,237 @@
+"""The full screen (driven through prompt_toolkit's pipe input): the regions, errors, the
+input line, edit, leaving, Ctrl-C."""
+from __future__ import annotations
+
+import asyncio
+
+
+from repl_support import (  # noqa: F401  (fixtures: state_home, workcell)
+    state_home, HIERARCHY, drive, no_arm_core)
+
+
+def test_build_subpart_hierarchy_regions():
+    core = no_arm_core()
+    seen = {}
+
+    async def script(d):
+        await d.lines(HIERARCHY[:7])
+        seen["bracket"] = d.s.tree_text()
+        await d.lines(HIERARCHY[7:])
+        await d.lines(["a:←3.14159", "a:←v 1 0 1.5", "a:←t 90 10 18.5 0 1.9 2.3", "b:←v .1 0 0"])
+        seen["tree"] = d.s.tree_text()
+        seen["arith"] = d.s.arith_text()
+        seen["log"] = d.s.log_text()
+
+    drive(core, script)
+    # After new handle; rigid (the tree as in figure 1, in the order things were affixed).
+    assert [l.rstrip() for l in seen["bracket"]][4:] == [
+        "D:             +BRACKET at T 0 0 0 0 0 0",
+        "                 *BORE at T 0 0 0 0 0 0",
+        "N:               *HANDLE at T 0 0 0 0 0 0",
+    ]
+    tree = seen["tree"]
+    names = [l[13:].split(" at ")[0] for l in tree]
+    assert names == ["WORLD", "  *FIDUCIAL", "  +ARM", "    *POINTER", "  +BRACKET", "    *BORE",
+                     "    *HANDLE", "  +BEAM", "    *BORE", "  +BOLT", "    *GRASP"]
+    labels = {l[13:].split(" at ")[0].strip(): l[:13].strip() for l in tree}
+    assert labels["+BOLT"] == "D:"
+    assert labels["*GRASP"] == "N:"
+    assert labels["WORLD"] == "P:R:T:"
+    assert labels["+ARM"] == "M:"
+    assert all(" at T " in l for l in tree)
+    arith = seen["arith"]
+    assert arith[0].startswith("A: STACK") and arith[0].endswith("1: T 90 10 18.5 0 1.9 2.3")
+    assert arith[1].endswith("2: V 1 0 1.5")
+    assert arith[2].endswith("3: 3.1416")
+    assert arith[3].startswith("B: STACK") and arith[3].endswith("1: V 0.1 0 0")
+    assert arith[4].endswith("2: <empty>")
+    # The terminal region shows the commands typed, after the * prompt.
+    assert "* new grasp" in seen["log"] and "* rigid" in seen["log"]
+
+
+def test_errors_show_with_a_caret_and_change_nothing():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.lines(["new bracket", "a:←1"])
+        before = (d.s.tree_text(), d.s.arith_text())
+        await d.line("a:←← 2")                       # a syntax error
+        await d.line("a:←2; nosuch←a:; a:←3")          # a runtime error part-way through a line
+        out["same"] = (d.s.tree_text(), d.s.arith_text())
+        out["before"] = before
+        out["log"] = d.s.log_text()
+
+    drive(core, script)
+    log = out["log"]
+    i = log.index("* a:←← 2")
+    assert log[i + 1].startswith("<input>:1:4: error: unexpected '←'")
+    assert log[i + 2] == "    a:←← 2" and log[i + 3] == "       ^"
+    j = log.index("* a:←2; nosuch←a:; a:←3")
+    assert "no node named NOSUCH" in log[j + 1]
+    assert log[j + 3] == "          ^"
+    assert "(the rest of the line was not run)" in log
+    # a:←2 ran (each statement is its own all-or-nothing step); a:←3 did not.
+    assert core.session.stacks["A"][-1].typeout() == "2"
+    assert out["before"][0] == out["same"][0]
+
+
+def test_multiline_macro_and_comment_in_the_input_line():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        d.inp.send_text("macro twice $x\r")
+        await d.until(lambda: d.s.buffer.text == "macro twice $x\n")
+        d.inp.send_text("a:←$x; a:←$x\rend\r")
+        await d.until(lambda: d.s.accepted == 1 and d.s.idle())
+        await d.line("{ a comment\rthat spans lines } twice 7")
+        out["A"] = [v.typeout() for v in core.session.stacks["A"]]
+        out["log"] = d.s.log_text()
+
+    drive(core, script)
+    assert out["A"] == ["7", "7"]
+    assert ". a:←$x; a:←$x" in out["log"]
+
+
+def test_long_tree_scrolls_to_keep_n_visible():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.line("; ".join(f"new part{i}" for i in range(60)))
+        await d.line("n:←part3")
+        await asyncio.sleep(0.1)                  # let it render
+        info = d.s.tree_window.render_info
+        out["first"] = (info.displayed_lines, d.s.view.n_line)
+        await d.line("n:←part59")
+        await asyncio.sleep(0.1)
+        info = d.s.tree_window.render_info
+        out["last"] = (info.displayed_lines, d.s.view.n_line)
+
+    drive(core, script)
+    for shown, n in out.values():
+        assert n in shown
+    assert out["first"][1] == 7 and out["last"][1] == 63
+
+
+def test_edit_node_location_as_in_the_memo():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.lines(["new bracket", "d:←bracket", "new handle", "rigid",
+                       "@handle←t 0 179.3 1.8 0 0 0.01"])
+        await d.line("edit @handle")
+        out["line"] = d.s.buffer.text
+        # The person patches the line up: rub out "179.3 1.8 0 0 0.01", type "180 0 0 0 0".
+        await d.keys("\x7f" * len("179.3 1.8 0 0 0.01") + "180 0 0 0 0")
+        out["edited"] = d.s.buffer.text
+        await d.line("")
+        out["xf"] = core.session.world.find(["HANDLE"], core.session.world.root).xf.typeout()
+
+    drive(core, script)
+    assert out["line"] == "@handle←t 0 179.3 1.8 0 0 0.01"
+    assert out["edited"] == "@handle←t 0 180 0 0 0 0"
+    assert out["xf"] == "T 0 180 0 0 0 0"
+
+
+def test_edit_stack_register_pops_without_touching_o():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.lines(["new handle", "@handle←t 0 179.3 1.8 0 0 0.01", "a:←5", "a:↑",
+                       "a:←@handle"])
+        o_before = list(core.session.stacks["O"])
+        await d.line("edit a:")
+        out["line"] = d.s.buffer.text
+        out["A"] = list(core.session.stacks["A"])
+        out["O same"] = core.session.stacks["O"] == o_before
+        d.s.buffer.text = "a:←t 0 180 0 0 0 0"       # the memo's edited line
+        await d.line("")
+        await d.line("@handle←a:↑")
+        out["xf"] = core.session.world.find(["HANDLE"], core.session.world.root).xf.typeout()
+
+    drive(core, script)
+    assert out["line"] == "a:←t 0 179.3 1.8 0 0 0.01"
+    assert out["A"] == [] and out["O same"]
+    assert out["xf"] == "T 0 180 0 0 0 0"
+
+
+def test_edit_full_precision_and_other_forms():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.lines(["new bracket", "d:←bracket", "new bore", "rigid", "n:←bracket",
+                       "|bracket←t 10 20 30 1 2 3.000000000000001", "a:←2.54; ←3; /"])
+        for lhs in ("|bracket", "bracket", "a:", "n:", "@bore"):
+            await d.line("edit " + lhs)
+            out[lhs] = d.s.buffer.text
+            d.s.buffer.reset()
+        await d.line("edit o:")
+        out["log"] = d.s.log_text()
+
+    drive(core, script)
+    assert out["|bracket"] == "|bracket←t 10 20 30 1 2 3.000000000000001"
+    assert out["bracket"] == "bracket←t 10 20 30 1 2 3.000000000000001"
+    assert out["a:"] == "a:←0.8466666666666667"
+    assert out["n:"] == "n:←bracket"
+    assert out["@bore"] == "@bore←t 0 0 0 0 0 0"
+    assert any("O: cannot be stored into" in l for l in out["log"])
+
+
+def test_edit_is_an_error_outside_the_screen_and_inside_macros():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.lines(["a:←1", "macro e = edit a:", "e"])
+        out["log"] = d.s.log_text()
+        out["A"] = len(core.session.stacks["A"])
+
+    drive(core, script)
+    assert any("not inside a macro" in l for l in out["log"])
+    assert out["A"] == 1
+
+
+def test_quit_with_unsaved_changes_asks(tmp_path):
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.line("new bracket")
+        await d.line("quit")
+        out["asked"] = d.s.confirm
+        d.inp.send_text("n")
+        await d.until(lambda: d.s.confirm is None)
+        out["still"] = d.s.app.is_running
+        await d.line("save " + str(tmp_path / "m.json"))
+        d.inp.send_text("\x04")                       # Ctrl-D on an empty line
+        await d.until(lambda: d.s.app.is_done)
+
+    assert drive(core, script) == 0
+    assert out["asked"] == "quit" and out["still"]
+
+
+def test_ctrl_c_clears_the_line_and_help_lists_commands():
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.keys("new half typed")
+        await d.keys("\x03")
+        out["buffer"] = d.s.buffer.text
+        await d.line("help")
+        await d.line("help edit")
+        out["log"] = d.s.log_text()
+        d.inp.send_text("exit\r")
+        await d.until(lambda: d.s.app.is_done)
+
+    drive(core, script)
+    assert out["buffer"] == ""
+    log = "\n".join(out["log"])
+    assert "* new half typed ^C" in log
+    assert "Commands (help WORD" in log and "edit LHS" in log
+    assert "edit a: pops A: into the line" in log
