@@ -15,16 +15,48 @@ from __future__ import annotations
 
 import math
 import re
+from importlib import resources
 
 from . import ast as A
 from .errors import Pos, Source
 
-# Reserved words (parser.RESERVED), kept here too so that this module imports no Lark.
-RESERVED = frozenset("""
-new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
-hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
-rpart vtrans construct xpart ypart zpart amove dmove
-""".split())
+# The grammar's regular-expression terminals and ignored text, as this module reads them.  If
+# grammar/ptr.lark says anything else, the fast path turns itself off (Lark parses every text,
+# and tests/test_fastparse.py says so); keywords (``WORD: "word"i``) are read from the grammar,
+# and a keyword this module does not know makes it give up on the text.
+TERMINALS = (
+    r'POP.2: /↑|\^|pop(?![a-z0-9_.])/i',
+    r'EXCH.2: /↔|<->|exch(?![a-z0-9_.])/i',
+    r'NAV.2: /∧|∨|\/\\|\\\/|<(?![-])|>|(getdad|getson|getybro|getebro)(?![a-z0-9_.])/i',
+    r'OPNAME.2: /--|\+|-|\*|\/(?!\\)|(cross|neg|inverse|magn|dpart|rpart|vtrans|construct|xpart|ypart|zpart|amove|dmove)(?![a-z0-9_.])/i',
+    r'AFFIXHOW.2: /(rigid|nonrigid|independent)(?![a-z0-9_.])/i',
+    r'REG.2: /[a-z]:(?!:)/i',
+    r'FRAMENAME.3: /[a-z_][a-z0-9_]*(::[a-z_][a-z0-9_]*)+/i',
+    r'NAME: /[a-z][a-z0-9_]*(\.[a-z][a-z0-9_]*)*/i',
+    r'PARAM: /\$[a-z][a-z0-9_]*/i',
+    r'NUMBER: /[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?/i',
+    r'STRING: /"[^"\n]*"/',
+    r'PATH: /[^\s;{}#"]+/',
+    r'_NL: /(\r?\n)+/',
+    r'COMMENT: /\{[^}]*\}/ | /#[^\n]*/',
+    r'%ignore /[ \t\f\r]+/',
+    r'%ignore COMMENT',
+)
+# The keywords this module parses (each where the grammar has it).
+HANDLED = frozenset("new kill copy merge purge free joy save load al use edit print show set "
+                    "hand scene macro end v t".split())
+_grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
+
+
+def _read_grammar() -> tuple:
+    global _grammar
+    if _grammar is None:
+        text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+        lines = tuple(ln.strip() for ln in text.splitlines()
+                      if re.match(r"(_?[A-Z]+(\.\d+)?: /|%ignore)", ln.strip()))
+        keywords = frozenset(m.lower() for m in re.findall(r'"([A-Za-z]+)"i', text))
+        _grammar = (lines == TERMINALS, keywords)
+    return _grammar
 
 NAV_MOVES = {"∧": "dad", "/\\": "dad", "getdad": "dad",
              "∨": "son", "\\/": "son", "getson": "son",
@@ -35,8 +67,7 @@ SETTINGS = ("units", "noise", "seed")
 _WORD_KIND = {"pop": "POP", "exch": "EXCH", "getdad": "NAV", "getson": "NAV",
               "getybro": "NAV", "getebro": "NAV", "rigid": "AFFIX", "nonrigid": "AFFIX",
               "independent": "AFFIX"}
-_KEYWORDS = frozenset("new kill copy merge free joy save load al use edit print show set hand "
-                      "scene macro".split())
+_KEYWORDS = HANDLED - {"end", "v", "t"}   # the ones that begin a statement
 
 # Characters that Python's case-insensitive matching folds into a-z (the grammar's /i
 # terminals would take them as letters): the fast path leaves texts holding them to Lark.
@@ -75,10 +106,12 @@ class _Bail(Exception):
 
 class _Fast:
     __slots__ = ("text", "src", "i", "line", "ls", "comments", "kind", "val", "tl", "tc",
-                 "peeked")
+                 "peeked", "reserved", "unknown")
 
-    def __init__(self, text: str, src: Source):
+    def __init__(self, text: str, src: Source, reserved: frozenset, unknown: frozenset):
         self.text, self.src = text, src
+        self.reserved = reserved   # words that cannot name a part or a macro
+        self.unknown = unknown     # the grammar's keywords that this module does not parse
         self.i = 0           # offset of the next character to read
         self.line = 1        # line of offset i
         self.ls = 0          # offset where that line starts
@@ -112,7 +145,10 @@ class _Fast:
             if kind == "NL":
                 self.line += 1
                 self.ls = self.i
-            self.kind, self.val, self.peeked = kind, m.group(kind), True
+            val = m.group(kind)
+            if kind == "NAME" and val.lower() in self.unknown:
+                raise _Bail
+            self.kind, self.val, self.peeked = kind, val, True
             return kind
 
     def take(self) -> tuple[str, str, Pos]:
@@ -141,7 +177,7 @@ class _Fast:
     def name_parts(self, val: str) -> tuple[str, ...]:
         parts = tuple(val.upper().split("."))
         for p in parts:
-            if p.lower() in RESERVED:
+            if p.lower() in self.reserved:
                 raise _Bail
         return parts
 
@@ -173,7 +209,7 @@ class _Fast:
     def macro(self) -> A.MacroDef:
         _, _, kw_pos = self.take()
         k, name, _ = self.take()
-        if k != "NAME" or "." in name or name.lower() in RESERVED:
+        if k != "NAME" or "." in name or name.lower() in self.reserved:
             raise _Bail
         params = []
         while self.peek() == "PARAM":
@@ -288,6 +324,8 @@ class _Fast:
             return cls(spec, pos=pos)
         if kw == "merge":
             return A.Merge(pos=pos)
+        if kw == "purge":
+            return A.Purge(pos=pos)
         if kw == "free":
             return A.Free(pos=pos)
         if kw == "joy":
@@ -355,7 +393,7 @@ class _Fast:
                 low = val.lower()
                 if low == "v":
                     args.append(self.vector(p))
-                elif low in RESERVED or "." in val:
+                elif low in self.reserved or "." in val:
                     raise _Bail
                 else:
                     args.append(low)
@@ -383,7 +421,7 @@ class _Fast:
         raise _Bail
 
     def call(self, name: str, pos: Pos) -> A.MacroCall:
-        if "." in name or name.lower() in RESERVED:
+        if "." in name or name.lower() in self.reserved:
             raise _Bail
         args = []
         while True:
@@ -454,12 +492,21 @@ class _Fast:
         raise _Bail
 
 
-def parse_fast(text: str, source: Source) -> A.Program | None:
-    """The program, or None if the fast path is not sure (then Lark must parse the text)."""
+def enabled() -> bool:
+    """Whether the grammar is the one this module was written for."""
+    return _read_grammar()[0]
+
+
+def parse_fast(text: str, source: Source, reserved: frozenset) -> A.Program | None:
+    """The program, or None if the fast path is not sure (then Lark must parse the text).
+    ``reserved``: the words that cannot name a part or a macro (parser.RESERVED)."""
+    on, keywords = _read_grammar()
+    if not on:
+        return None
     for c in _FOLDING:
         if c in text:
             return None
     try:
-        return _Fast(text, source).program()
+        return _Fast(text, source, reserved | keywords, keywords - HANDLED).program()
     except (_Bail, RecursionError):
         return None

@@ -428,7 +428,7 @@ def parse(text: str, name: str = "<input>") -> A.Program:
     gc_was_on = gc.isenabled()
     gc.disable()  # parsing makes many objects and no cycles: the collector only costs (~20%)
     try:
-        program = parse_fast(text, source)
+        program = parse_fast(text, source, RESERVED)
     finally:
         if gc_was_on:
             gc.enable()

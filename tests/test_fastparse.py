@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 
 from pointing.lang import ast as A
 from pointing.lang.errors import PtrError, Source
-from pointing.lang.fastparse import parse_fast
-from pointing.lang.parser import parse, parse_lark
+from pointing.lang import fastparse
+from pointing.lang.parser import RESERVED, parse, parse_lark
 
 from test_parse_fuzz import MEMO_LINES, TOKENS
 
@@ -48,7 +48,7 @@ def compare(text: str) -> str:
         ref = dump(parse_lark(text, source))
     except PtrError:
         ref = None
-    fast = parse_fast(text, source)
+    fast = fastparse.parse_fast(text, source, RESERVED)
     if fast is None:
         return "lark" if ref is not None else "error"
     assert ref is not None, f"the fast path accepted a text Lark rejects: {text!r}"
@@ -56,6 +56,16 @@ def compare(text: str) -> str:
     for st_ in fast.statements:
         assert st_.pos.source is source
     return "fast"
+
+
+def test_the_fast_path_knows_this_grammar():
+    """If this fails, grammar/ptr.lark's terminals changed: the fast path is off (Lark parses
+    everything, correctly but about 4× slower).  Teach lang/fastparse.py the new terminals
+    (its master expression and TERMINALS), and this test's token lists the new words."""
+    assert fastparse.enabled()
+
+
+GRAMMAR_WORDS = sorted(fastparse._read_grammar()[1] | RESERVED)
 
 
 def _texts():
@@ -86,7 +96,7 @@ EDGE = [
     "a:←n:", "a:←n:↑", "a:←@x", "a:←|x", "a:←x.y", "a:←new", "a:←v", "x←a:↑", "@x←a:↑",
     "|x.y←t 0 0 0 1 2 3", "$p←a:↑", "new x", "new $x", "new x.y", "new new", "rigid",
     "n:rigid", "Independent", "rigid.x", "rigidx", "kill", "kill x", "kill n:", "kill $p",
-    "kill n:↑", "copy x", "merge", "free", "joy", "scene", "save f.json", 'save "a b.json"',
+    "kill n:↑", "copy x", "merge", "purge", "purge x", "n:←purge", "free", "joy", "scene", "save f.json", 'save "a b.json"',
     "save", "save {c} f", "load x.json", "use lib.ptr", "al", "al x.al", "al;", "al {c}",
     "al {c} x.al", "al # c", "edit @x", "edit |x", "edit x", "edit n:", "edit $p", "print a:",
     "print 3", "show", "show n:", "show x", "set units mm", "set units M", "set units km",
@@ -118,7 +128,8 @@ def test_errors_are_lark_s():
 
 
 @settings(max_examples=1500, deadline=None)
-@given(st.lists(st.sampled_from(TOKENS + MEMO_LINES + [" ", "\n", "; "]), max_size=14))
+@given(st.lists(st.sampled_from(TOKENS + MEMO_LINES + GRAMMAR_WORDS + [" ", "\n", "; "]),
+                max_size=14))
 def test_token_soup_agrees(toks):
     compare(" ".join(toks))
 
