@@ -1,4 +1,4 @@
-"""Inverse kinematics: ours (``Workcell.solve_ik``) beside Drake's ``InverseKinematics`` + SNOPT.
+"""Inverse kinematics: ours (``SimulatedArm.solve_ik``) beside Drake's ``InverseKinematics`` + SNOPT.
 
 Targets: ARM (DH frame 6, the body frame ``link6`` of the model instance ``stanford_arm``) at
 the forward kinematics of random joint values inside the limits (reachable by construction;
@@ -83,12 +83,12 @@ class _Drake:
 
 
 def ik(quick: bool, log) -> list[Figure]:
-    from pointing.runtime.arm import ArmError, Workcell
+    from pointing.runtime.arms.sim import ArmError, SimulatedArm
 
     n = 50 if quick else 500
     t = clock()
-    cell = Workcell()
-    log(f"  Workcell() built in {clock() - t:.2f} s")
+    cell = SimulatedArm()
+    log(f"  SimulatedArm() built in {clock() - t:.2f} s")
     drake = _Drake(cell)
     lo, hi = cell.joint_limits
     rng = np.random.default_rng(500)

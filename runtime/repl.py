@@ -888,13 +888,13 @@ class _CancellableArm:
         if self._cancel.is_set():
             raise PtrRuntimeError("interrupted (Ctrl-C): the arm did not make this motion")
 
-    def move_to_pose(self, pose):
+    def move_to_pose(self, pose, confirm=None):
         self._check()
-        return self._arm.move_to_pose(pose)
+        return self._arm.move_to_pose(pose, confirm=confirm)
 
-    def move_to_q(self, q):
+    def person_moves_to(self, q):
         self._check()
-        return self._arm.move_to_q(q)
+        return self._arm.person_moves_to(q)
 
 
 STYLE = {
@@ -1416,7 +1416,7 @@ class Screen:
             target_m = Trans(abs_r.R @ rot @ abs_r.R.T @ abs_m.R, abs_m.p)
         target_arm = target_m * rel.inverse()
         try:
-            s.arm.move_to_pose(s._to_matrix(target_arm))
+            s.arm.move_to_pose(s._to_matrix(target_arm), confirm=s.confirm)
             j.moves += 1
         except PtrError as e:
             j.message = e.message
@@ -1442,7 +1442,7 @@ class Screen:
             return
         s = self.core.session
         try:
-            s.arm.move_to_q(j.q_start)
+            s.arm.person_moves_to(j.q_start)
         except Exception as e:  # pragma: no cover - the start was a valid place
             self.note(f"the arm could not go back: {e}")
         s.sync_arm()

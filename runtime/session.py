@@ -10,6 +10,12 @@ statement, and the error (with its position and macro call sites) is raised.
 The arm cannot be put back (it moved physically); ARM always shows where it
 really is.
 
+The session talks to its arm only through :class:`~pointing.runtime.arms.base.Manipulator`
+(never asking which arm it has): computer-made motions go through ``move_to_pose`` with the
+session's ``confirm`` callback, the simulated person's queued actions through ``touch_q`` and
+``person_moves_to``, and ``free`` with nothing queued through ``hand_guide`` (waiting on the
+``jog_hook`` that the interpreter supplies).
+
 Lengths in the tree and on the stacks are in the session's unit
 (``set units``, default inches); the arm works in metres.
 """
@@ -33,6 +39,7 @@ from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
                                   construct, type_name, unary)
+from pointing.runtime.arms.base import ArmError, Confirm
 
 UNIT_METRES = model_io.UNIT_METRES
 CURSOR_DEPTH = 4
@@ -84,13 +91,13 @@ class Session:
         self.base_dir = base_dir
         self.view_url: str | None = None
         if arm == "default":
-            from pointing.runtime.arm import Workcell  # Drake is imported only here
+            from pointing.runtime.arms.sim import SimulatedArm  # Drake is imported only here
             meshcat = None
             if view:  # the 3-D view: Drake's Meshcat, served on localhost
                 from pydrake.geometry import Meshcat
                 meshcat = Meshcat()
                 self.view_url = meshcat.web_url()
-            arm = Workcell(scene, meshcat=meshcat)
+            arm = SimulatedArm(scene, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
                 base = arm.base_pose[:3, 3]
@@ -107,9 +114,14 @@ class Session:
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
         self.dirty = False           # changes since the last save/al
+        # What free/joy wait on when nothing is queued (the interpreter's jog mode, or "press
+        # Enter when the arm is there"): called inside the arm's hand_guide.
         self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
+        # Asked before a computer-made motion of a live arm starts (None: refuse them).
+        self.confirm: Confirm | None = None
         self.edit_hook: Callable[["Session", A.Edit], None] | None = None
         self.after_motion: Callable[[], None] | None = None
+        self._tell_arm_units()
         self.world = initial_world(self._fiducial_xf(), self._arm_xf(), self._pointer_xf())
         w = self.world
         self.node_arm = w.find(["ARM"], w.root)
@@ -125,6 +137,11 @@ class Session:
     def metres(self) -> float:
         """Metres per session length unit."""
         return UNIT_METRES[self.units]
+
+    def _tell_arm_units(self) -> None:
+        """The arm's messages speak the session's length unit."""
+        if self.has_arm:
+            self.arm.set_units(self.units, self.metres)
 
     def _to_trans(self, M) -> Trans:
         """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
@@ -232,6 +249,7 @@ class Session:
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
         self.rng.bit_generator.state = s.rng_state
         self.queue, self.dirty = s.queue, s.dirty
+        self._tell_arm_units()
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
@@ -517,7 +535,8 @@ class Session:
             else:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
-        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm)))
+        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm),
+                                                     confirm=self.confirm))
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -527,15 +546,14 @@ class Session:
         """Call the arm; its ArmError (a plain message) becomes a PtrRuntimeError."""
         try:
             return fn()
-        except Exception as e:
-            if type(e).__name__ == "ArmError":
-                raise PtrRuntimeError(str(e)) from None
-            raise
+        except ArmError as e:
+            raise PtrRuntimeError(str(e)) from None
 
     def _x_Free(self, st) -> None:
         if not self.queue:
             if self.interactive and self.jog_hook is not None:
-                self.jog_hook(self, st)
+                hook = self.jog_hook
+                self._arm_call(lambda: self.arm.hand_guide(lambda: hook(self, st)))
                 self.sync_arm()
                 return
             word = type(st).__name__.lower()
@@ -550,7 +568,7 @@ class Session:
             q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
         else:
             q = action.q
-        self._arm_call(lambda: self.arm.move_to_q(q))
+        self._arm_call(lambda: self.arm.person_moves_to(q))
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -633,6 +651,7 @@ class Session:
             for n, _ in self.world.walk(c):
                 self.world.force_xf(n, n.xf.scaled(f))
         self.units = units
+        self._tell_arm_units()
 
     # -- statements: input/output ----------------------------------------------
     @staticmethod

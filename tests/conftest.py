@@ -53,5 +53,5 @@ def run():
 
 @pytest.fixture(scope="session")
 def arm_workcell():
-    from pointing.runtime.arm import Workcell
-    return Workcell()
+    from pointing.runtime.arms.sim import SimulatedArm
+    return SimulatedArm()

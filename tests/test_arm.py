@@ -1,4 +1,4 @@
-"""The Drake Stanford arm and the simulated workcell (pointing.runtime.arm)."""
+"""The Drake Stanford arm and the simulated workcell (pointing.runtime.arms.sim)."""
 
 import math
 import subprocess
@@ -8,13 +8,14 @@ import time
 import numpy as np
 import pytest
 
-from pointing.runtime.arm import ArmError, NOMINAL_TIP_OFFSET, Workcell
+from pointing.runtime.arms.base import ArmError
+from pointing.runtime.arms.sim import NOMINAL_TIP_OFFSET, SimulatedArm
 
 INCH = 0.0254
 POS_TOL = 1e-6 * INCH  # what solve_ik promises
 ROT_TOL = math.radians(1e-4)
 
-# The classic table, written out again here so the test is independent of arm.py:
+# The classic table, written out again here so the test is independent of kinematics.py:
 # (theta offset, d, a, alpha), standard DH  A = Rz(theta) Tz(d) Tx(a) Rx(alpha).
 DH = [
     (0.0, 0.412, 0.0, -90.0),
@@ -69,7 +70,7 @@ def pose_errors(T, target):
 
 @pytest.fixture(scope="module")
 def cell():
-    return Workcell()
+    return SimulatedArm()
 
 
 @pytest.fixture
@@ -115,8 +116,8 @@ def test_limits_error_names_joint_value_and_range(w):
     assert np.array_equal(w.q, before)
     q = w.home_q
     q[2] = 1.5
-    with pytest.raises(ArmError, match=r"joint 3 \(d3\) = 1\.5000 m .*0\.3048 m … 1\.2700 m"):
-        w.move_to_q(q)
+    with pytest.raises(ArmError, match=r"joint 3 \(d3\) = 1\.5 m .*0\.3048 m … 1\.27 m"):
+        w.person_moves_to(q)
     with pytest.raises(ArmError, match="6 numbers"):
         w.set_q([0, 1, 2])
     assert np.array_equal(w.q, before)
@@ -201,7 +202,7 @@ def test_path_through_the_table_is_refused(w):
     qb = np.array([0.0, d(-80), 0.31, d(-90), d(-95), 0.0])
     assert not w.in_collision(qa) and not w.in_collision(qb)
     target = w.arm_pose(qb)
-    w.move_to_q(qa)
+    w.person_moves_to(qa)
     assert np.allclose(w.solve_ik(target), qb, atol=1e-9)  # the straight path is that one
     with pytest.raises(ArmError, match=r"the path would collide: link3 \(boom\) with table "
                                        r"at \d+% of the way") as err:
@@ -210,14 +211,14 @@ def test_path_through_the_table_is_refused(w):
     assert np.array_equal(w.q, qa)
 
 
-def test_move_to_q_refuses_a_colliding_configuration(w):
+def test_person_moves_to_refuses_a_colliding_configuration(w):
     d = math.radians
     q = np.array([0.0, d(20), 0.31, 0.0, 0.0, 0.0])  # boom up, tail down into the table
     assert w.in_collision(q)
     assert ("link3 (boom)", "table") in w.collision_pairs(q)
     before = w.q
     with pytest.raises(ArmError, match="table"):
-        w.move_to_q(q)
+        w.person_moves_to(q)
     assert np.array_equal(w.q, before)
 
 
@@ -263,7 +264,7 @@ def test_every_scene_frame_is_touchable(w, name):
     q = w.touch_q(point)
     assert np.linalg.norm(w.tip_position(q) - point) < 1e-9
     assert not w.in_collision(q)
-    w.move_to_q(q)  # the person can put the arm there
+    w.person_moves_to(q)  # the person can put the arm there
     assert np.linalg.norm(w.tip_position() - point) < 1e-9
 
 
@@ -358,7 +359,7 @@ ARM_INCLUDE = """\
 def test_user_scene_loads_and_its_frames_appear(tmp_path):
     path = tmp_path / "cell.sdf"
     path.write_text(USER_SCENE.format(arm=ARM_INCLUDE))
-    cell = Workcell(path)
+    cell = SimulatedArm(path)
     frames = cell.scene_frames()
     assert set(frames) == {"fiducial", "Block", "Block::top"}
     assert np.allclose(frames["Block::top"][:3, 3], [0.8, 1.0, 0.05])
@@ -372,30 +373,31 @@ def test_user_scene_loads_and_its_frames_appear(tmp_path):
 def test_user_scene_without_the_arm_gets_it_at_the_default_place(tmp_path):
     path = tmp_path / "cell.sdf"
     path.write_text(USER_SCENE.format(arm=""))
-    cell = Workcell(str(path))
+    cell = SimulatedArm(str(path))
     assert np.allclose(cell.base_pose[:3, 3], [25 * INCH, 22 * INCH, 0])
     assert "Block::top" in cell.scene_frames()
 
 
 def test_bad_user_scenes(tmp_path):
     with pytest.raises(ArmError, match="no such file"):
-        Workcell(tmp_path / "missing.sdf")
+        SimulatedArm(tmp_path / "missing.sdf")
     bad = tmp_path / "bad.sdf"
     bad.write_text("<sdf version='1.9'><world name='w'><model name='x'>")
     with pytest.raises(ArmError, match="cannot load scene"):
-        Workcell(bad)
+        SimulatedArm(bad)
     nofid = tmp_path / "nofid.sdf"
     nofid.write_text(USER_SCENE.format(arm=ARM_INCLUDE).replace('name="fiducial"', 'name="f"'))
     with pytest.raises(ArmError, match="no frame named 'fiducial'"):
-        Workcell(nofid)
+        SimulatedArm(nofid)
     loose = tmp_path / "loose.sdf"
     loose.write_text(USER_SCENE.format(arm=ARM_INCLUDE).replace(
         '<model name="Block">\n      <static>true</static>', '<model name="Block">'))
     with pytest.raises(ArmError, match="only the arm may move.*Block::body"):
-        Workcell(loose)
+        SimulatedArm(loose)
 
 
-def test_importing_arm_does_not_import_drake():
-    code = "import sys, pointing.runtime.arm; print('pydrake' in sys.modules)"
+def test_importing_the_arm_modules_does_not_import_drake():
+    code = ("import sys, pointing.runtime.arms.sim, pointing.runtime.kinematics; "
+            "print('pydrake' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -42,7 +42,7 @@ def test_they_agree_on_the_operator_queue_too(arm_workcell, stmts):
     text = "\n".join(stmts) + "\n"
     program = parse(text, "t.ptr")
     checked = {p.pos.line for p in check_program(program) if p.severity == "error"}
-    arm_workcell.move_to_q(arm_workcell.home_q)
+    arm_workcell.person_moves_to(arm_workcell.home_q)
     r = Run(arm=arm_workcell)
     ran = set()
     r.s.run_text(text, "t.ptr", keep_going=True, on_error=lambda e: ran.add(e.pos.line))

@@ -12,12 +12,12 @@ FRAMES = ["bracket", "bracket::bore", "bracket::handle", "beam", "beam::bore", "
 
 @pytest.fixture(scope="module")
 def arm():
-    from pointing.runtime.arm import Workcell
-    return Workcell()
+    from pointing.runtime.arms.sim import SimulatedArm
+    return SimulatedArm()
 
 
 def session(arm):
-    arm.move_to_q(arm.home_q)
+    arm.person_moves_to(arm.home_q)
     arm.bend(np.array([0.0, 0.0, 6 * 0.0254]))
     return Run(arm=arm)
 
@@ -110,3 +110,45 @@ def test_units_change_keeps_the_world(arm):
     assert np.allclose(r.s.stacks["A"][0].v, [2.54, 5.08, 7.62]) and r.top().value == 2
     # ARM is still where the arm is
     assert np.allclose(r.node("arm").xf.p * 0.01, arm.arm_pose()[:3, 3])
+
+
+def test_arm_messages_speak_the_session_units(arm):
+    # issue 13: an ArmError names lengths in the session's unit, never in metres.
+    r = session(arm)
+    r("r:←world; m:←arm")
+    e = r.fails("a:←t 0 0 0 500 0 0; amove")
+    assert "unreachable" in e.message and "(500, 0, 0) inches" in e.message, e.message
+    assert " m)" not in e.message and " mm " not in e.message
+    e = r.fails("hand touch fiducial v 0 0 300; free")
+    assert "cannot touch" in e.message and "inches" in e.message, e.message
+    r("set units mm")
+    e = r.fails("a:←t 0 0 0 5000 0 0; amove")
+    assert "(5000, 0, 0) mm" in e.message, e.message
+    e = r.fails("hand bend v 0 0 2000")
+    assert "a pointer 2000 mm long" in e.message and "at most 1000 mm" in e.message, e.message
+    # A statement that fails puts the units back, and the arm's messages with them.
+    r("macro far = set units cm; a:←t 0 0 0 500 0 0; amove")
+    e = r.fails("far")
+    assert "(500, 0, 0) cm" in e.message, e.message
+    assert r.s.units == "mm"
+    e = r.fails("a:←t 0 0 0 5000 0 0; amove")
+    assert "(5000, 0, 0) mm" in e.message, e.message
+    # A prismatic joint's range in the session's unit (the Stanford arm's d3).
+    r("set units inches")
+    lo, hi = arm.joint_limits
+    q = arm.q
+    q[2] = 1.5
+    e = r.fails(f"hand joints {' '.join(str(v) for v in r.s.joints_user(q))}")
+    assert "inches" in e.message
+
+
+def test_arm_limits_message_in_inches(arm):
+    r = session(arm)
+    arm.set_units("inches", 0.0254)
+    q = arm.q
+    q[2] = 1.5
+    with pytest.raises(Exception, match=r"joint 3 \(d3\) = 59\.06 inches .*12 inches … 50 inches"):
+        arm.person_moves_to(q)
+    r("set units m")
+    with pytest.raises(Exception, match=r"joint 3 \(d3\) = 1\.5 m .*0\.3048 m … 1\.27 m"):
+        arm.person_moves_to(q)

@@ -39,9 +39,9 @@ _WORKCELL = []
 @pytest.fixture
 def workcell():
     pytest.importorskip("pydrake")
-    from pointing.runtime.arm import NOMINAL_TIP_OFFSET, Workcell
+    from pointing.runtime.arms.sim import NOMINAL_TIP_OFFSET, SimulatedArm
     if not _WORKCELL:
-        _WORKCELL.append(Workcell())
+        _WORKCELL.append(SimulatedArm())
     wc = _WORKCELL[0]
     wc.set_q(wc.home_q)
     wc.bend(NOMINAL_TIP_OFFSET)

@@ -33,7 +33,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator"]
+__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose"]
 
 
 class ArmError(Exception):
@@ -49,6 +49,40 @@ class ArmError(Exception):
     def __init__(self, message: str, kind: str = "arm"):
         super().__init__(message)
         self.kind = kind
+
+
+def as_vector(value, n: int, what: str) -> np.ndarray:
+    """``value`` as a checked array of ``n`` finite numbers; ArmError("input") otherwise."""
+    try:
+        v = np.array(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ArmError(f"{what} must be {n} numbers, not {value!r}", "input") from exc
+    if v.shape != (n,):
+        raise ArmError(f"{what} must be {n} numbers, got {v.size}", "input")
+    if not np.all(np.isfinite(v)):
+        raise ArmError(f"{what} must be finite numbers, got {v.tolist()}", "input")
+    return v
+
+
+def as_pose(value, what: str = "the target pose") -> np.ndarray:
+    """A checked 4x4 rigid transform (rotation re-orthonormalised if it is off by < 1e-6)."""
+    try:
+        T = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ArmError(f"{what} must be a 4x4 matrix", "input") from exc
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ArmError(f"{what} must be a finite 4x4 homogeneous matrix", "input")
+    if np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > 1e-9:
+        raise ArmError(f"{what} must have bottom row 0 0 0 1", "input")
+    R = T[:3, :3]
+    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+        raise ArmError(f"{what} is not a rigid transform (its rotation is not orthonormal)",
+                       "input")
+    U, _, Vt = np.linalg.svd(R)
+    T = T.copy()
+    T[:3, :3] = U @ Vt
+    T[3] = [0.0, 0.0, 0.0, 1.0]
+    return T
 
 
 @dataclass(frozen=True)

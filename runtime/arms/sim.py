@@ -1,55 +1,42 @@
-"""The Stanford arm in its simulated workcell (Drake).
+"""The simulated workcell (Drake): an arm welded into a world of parts, and a simulated person.
 
-`Workcell` owns one Drake diagram (a discrete `MultibodyPlant` and its `SceneGraph`), built once
-from a scene file: the arm (``stanford_arm.sdf``, made from the classic DH table) welded into a
-world of parts whose frames (``bracket``, ``bracket::bore``, ...) are the scene frames a user
-points at.  It models the *physical* truth: the joints, the bendy pointer's real tip offset, and
-collisions.  What the pointing system believes (the POINTER node) lives elsewhere.
+`SimulatedArm` owns one Drake diagram (a discrete `MultibodyPlant` and its `SceneGraph`), built
+once from a scene file: the arm (the Stanford arm, ``stanford_arm.sdf``, made from the classic
+DH table) welded into a world of parts whose frames (``bracket``, ``bracket::bore``, ...) are the
+scene frames a user points at.  It models the *physical* truth: the joints, the bendy pointer's
+real tip offset, and collisions.  What the pointing system believes (the POINTER node) lives
+elsewhere.
 
 Everything is SI: metres, radians, 4x4 homogeneous numpy matrices.  Every failure raises
-`ArmError` with a message for a person, and leaves the arm as it was.
+`ArmError` with a message for a person (lengths in the session's unit, see
+:meth:`Manipulator.set_units`), and leaves the arm as it was.
 
-Drake is imported lazily (inside `Workcell`), so ``from pointing.runtime.arm import ArmError``
-costs nothing.
+Drake is imported lazily (inside `SimulatedArm`), so importing this module costs no Drake.
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
+from pointing.runtime import kinematics as K
+from pointing.runtime.arms.base import (ArmError, Confirm, Manipulator, MotionPlan, as_pose,
+                                        as_vector)
+from pointing.runtime.kinematics import INCH, pose_error, rot_axis, rot_between
+
 __all__ = [
-    "ArmError",
-    "Workcell",
-    "INCH",
+    "SimulatedArm",
     "ARM_MODEL",
     "JOINT_LABELS",
     "NOMINAL_TIP_OFFSET",
     "DEFAULT_BASE_POSITION",
-    "dh_transforms",
-    "dh_forward",
 ]
 
-INCH = 0.0254  # metres, exactly
-
-#: The model instance name of the arm in every scene.
+#: The model instance name of the Stanford arm in every scene.
 ARM_MODEL = "stanford_arm"
-
-# --- The classic Stanford arm table (standard / distal DH: A = Rz(θ) Tz(d) Tx(a) Rx(α)) -------
-DH_D = np.array([0.412, 0.154, 0.0, 0.0, 0.0, 0.263])  # d3 is the prismatic variable
-DH_A = np.array([0.0, 0.0, 0.0203, 0.0, 0.0, 0.0])
-DH_ALPHA = np.radians([-90.0, 90.0, 0.0, -90.0, 90.0, 0.0])
-DH_THETA3 = math.radians(-90.0)  # joint 3's fixed θ
-_CA = np.cos(DH_ALPHA)
-_SA = np.sin(DH_ALPHA)
-# (Corke's mdl_stanford sets these two exactly; cos(±90°) is taken as exactly 0 here.)
-_CA[np.abs(_CA) < 1e-15] = 0.0
-
-PRISMATIC = 2  # index of the prismatic joint (d3)
-_REVOLUTE = np.array([True, True, False, True, True, True])
 
 JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 JOINT_LABELS = ("joint 1 (θ1)", "joint 2 (θ2)", "joint 3 (d3)",
@@ -60,170 +47,17 @@ LINK_LABELS = {
     "link6": "link6 (flange and pointer block)",
 }
 
-#: The bendy pointer as built: 6 in of coat-hanger wire straight along z of DH frame 6.
+#: The bendy pointer as built: 6 in of coat-hanger wire straight along z of ARM's frame.
 NOMINAL_TIP_OFFSET = np.array([0.0, 0.0, 6 * INCH])
 #: Where the default workstation welds the arm base (DH frame 0), world axes.
 DEFAULT_BASE_POSITION = np.array([25 * INCH, 22 * INCH, 0.0])
 
-# Accuracy demanded of solve_ik (1e-6 inch, 1e-4 degree), and what the solver aims for.
-IK_POS_TOL = 1e-6 * INCH
-IK_ROT_TOL = math.radians(1e-4)
-_AIM = 1e-12
-# Path sampling for move_to_pose: at most this much joint motion between collision checks.
+# Path sampling for a computer-made motion: at most this much joint motion between checks.
 PATH_STEP_REVOLUTE = math.radians(0.5)
 PATH_STEP_PRISMATIC = 0.005
 PATH_STEP_CARTESIAN = 0.01  # bound on the motion of any point of the arm between samples
 # Worst-case lever arms (m) of each joint over the distal links, for the Cartesian bound.
 _LEVER = np.array([1.9, 1.8, 1.0, 0.35, 0.35, 0.1])
-# Weights of the joint-space distance used to choose among IK solutions (1 rad ~ 0.5 m).
-_WEIGHT = np.array([1.0, 1.0, 2.0, 1.0, 1.0, 1.0])
-
-
-class ArmError(Exception):
-    """A failure of the arm or workcell, with a message for a person.
-
-    `kind` says which sort: "input", "limits", "unreachable", "collision", "scene" or
-    "unknown frame".
-    """
-
-    def __init__(self, message: str, kind: str = "arm"):
-        super().__init__(message)
-        self.kind = kind
-
-
-# --- Plain numpy kinematics (used by the IK loops; the plant is the reference) --------------
-
-def dh_transforms(q: Sequence[float]) -> list[np.ndarray]:
-    """The DH frames 0..6 in the base frame (frame 0) at joints `q`: a list of seven 4x4."""
-    frames = [np.eye(4)]
-    T = np.eye(4)
-    for i in range(6):
-        if i == PRISMATIC:
-            theta, d = DH_THETA3, q[i]
-        else:
-            theta, d = q[i], DH_D[i]
-        ct, st = math.cos(theta), math.sin(theta)
-        ca, sa, a = _CA[i], _SA[i], DH_A[i]
-        A = np.array([[ct, -st * ca, st * sa, a * ct],
-                      [st, ct * ca, -ct * sa, a * st],
-                      [0.0, sa, ca, d],
-                      [0.0, 0.0, 0.0, 1.0]])
-        T = T @ A
-        frames.append(T)
-    return frames
-
-
-def dh_forward(q: Sequence[float]) -> np.ndarray:
-    """DH frame 6 (ARM) in the base frame at joints `q`."""
-    return dh_transforms(q)[6]
-
-
-def _jacobian(frames: list[np.ndarray]) -> np.ndarray:
-    """Geometric Jacobian of frame 6's origin, rows [ω; v], in the frames' coordinates."""
-    x6, y6, z6 = frames[6][:3, 3].tolist()
-    cols = []
-    for i in range(6):
-        F = frames[i]
-        zx, zy, zz = F[0, 2], F[1, 2], F[2, 2]
-        if i == PRISMATIC:
-            cols.append((0.0, 0.0, 0.0, zx, zy, zz))
-        else:
-            rx, ry, rz = x6 - F[0, 3], y6 - F[1, 3], z6 - F[2, 3]
-            cols.append((zx, zy, zz, zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx))
-    return np.array(cols).T
-
-
-def _rot_log(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis * angle) of rotation matrix R."""
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = 0.5 * np.linalg.norm(w)
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    angle = math.atan2(s, c)
-    if s < 1e-12 and c > 0:
-        return 0.5 * w
-    if math.pi - angle > 1e-6:
-        return w * (angle / (2.0 * s))
-    B = 0.5 * (R + np.eye(3))
-    k = int(np.argmax(np.diag(B)))
-    n = B[:, k] / math.sqrt(max(B[k, k], 1e-300))
-    if n @ w < 0:
-        n = -n
-    return angle * n
-
-
-def _pose_error(T: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(orientation error vector, position error vector) taking T to target, world axes."""
-    return _rot_log(target[:3, :3] @ T[:3, :3].T), target[:3, 3] - T[:3, 3]
-
-
-def _rot_axis(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation matrix of `angle` about the unit vector `axis` (Rodrigues)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-
-
-def _rot_between(u: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking unit vector u to unit vector d."""
-    axis = np.cross(u, d)
-    s, c = np.linalg.norm(axis), float(u @ d)
-    if s < 1e-12:
-        if c > 0:
-            return np.eye(3)
-        perp = np.cross(u, [1.0, 0.0, 0.0])
-        if np.linalg.norm(perp) < 1e-6:
-            perp = np.cross(u, [0.0, 1.0, 0.0])
-        return _rot_axis(perp / np.linalg.norm(perp), math.pi)
-    return _rot_axis(axis / s, math.atan2(s, c))
-
-
-def _wrap(angle: float) -> float:
-    """The angle in (-π, π]."""
-    a = math.remainder(angle, 2.0 * math.pi)
-    return math.pi if a == -math.pi else a
-
-
-def _fmt_joint(i: int, value: float) -> str:
-    if i == PRISMATIC:
-        return f"{value:.4f} m"
-    return f"{math.degrees(value):.3f}°"
-
-
-def _fmt_point(p: Iterable[float]) -> str:
-    return "(" + ", ".join(f"{x:.4f}" for x in p) + ") m"
-
-
-def _as_vector(value, n: int, what: str) -> np.ndarray:
-    try:
-        v = np.array(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise ArmError(f"{what} must be {n} numbers, not {value!r}", "input") from exc
-    if v.shape != (n,):
-        raise ArmError(f"{what} must be {n} numbers, got {v.size}", "input")
-    if not np.all(np.isfinite(v)):
-        raise ArmError(f"{what} must be finite numbers, got {v.tolist()}", "input")
-    return v
-
-
-def _as_pose(value, what: str = "the target pose") -> np.ndarray:
-    """A checked 4x4 rigid transform (rotation re-orthonormalised if it is off by < 1e-6)."""
-    try:
-        T = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ArmError(f"{what} must be a 4x4 matrix", "input") from exc
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise ArmError(f"{what} must be a finite 4x4 homogeneous matrix", "input")
-    if np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > 1e-9:
-        raise ArmError(f"{what} must have bottom row 0 0 0 1", "input")
-    R = T[:3, :3]
-    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
-        raise ArmError(f"{what} is not a rigid transform (its rotation is not orthonormal)",
-                       "input")
-    U, _, Vt = np.linalg.svd(R)
-    T = T.copy()
-    T[:3, :3] = U @ Vt
-    T[3] = [0.0, 0.0, 0.0, 1.0]
-    return T
 
 
 def _models_dir():
@@ -231,13 +65,18 @@ def _models_dir():
     return files("pointing.runtime.models")
 
 
-class Workcell:
+class SimulatedArm(Manipulator):
     """The simulated Stanford arm and its workcell.
 
-    ``Workcell()`` loads the default workstation (``workstation.sdf``); ``Workcell(path)`` loads
-    a user scene (an SDFormat world or model, see docs/scene.md).  `meshcat`, if given (a
-    ``pydrake.geometry.Meshcat``), gets a visualizer, redrawn whenever the arm moves.
+    ``SimulatedArm()`` loads the default workstation (``workstation.sdf``);
+    ``SimulatedArm(path)`` loads a user scene (an SDFormat world or model, see docs/scene.md).
+    `meshcat`, if given (a ``pydrake.geometry.Meshcat``), gets a visualizer, redrawn whenever
+    the arm moves.
     """
+
+    name = "Stanford arm (simulated)"
+    live = False
+    simulated_operator = True
 
     def __init__(self, scene_path: str | Path | None = None, *, meshcat=None,
                  time_step: float = 1e-3):
@@ -341,6 +180,18 @@ class Workcell:
 
     # --- Joints -------------------------------------------------------------------------
     @property
+    def dof(self) -> int:
+        return 6
+
+    @property
+    def joint_labels(self) -> tuple[str, ...]:
+        return JOINT_LABELS
+
+    @property
+    def joint_kinds(self) -> tuple[str, ...]:
+        return tuple("prismatic" if i == K.PRISMATIC else "revolute" for i in range(6))
+
+    @property
     def q(self) -> np.ndarray:
         """The current joints (θ1, θ2, d3, θ4, θ5, θ6) in rad and m."""
         return self._q.copy()
@@ -360,35 +211,28 @@ class Workcell:
         """DH frame 0 (the arm base) in the world."""
         return self._X_WB.copy()
 
+    def _joint_text(self, i: int, value: float) -> str:
+        if self.joint_kinds[i] == "prismatic":
+            return self.length_text(value)
+        return f"{math.degrees(value):.3f}°"
+
+    def _joints(self, q, what: str = "the joint values") -> np.ndarray:
+        return as_vector(q, self.dof, what)
+
     def check_limits(self, q) -> np.ndarray:
-        """`q` as a checked (6,) array; ArmError naming the first joint out of its range."""
-        q = _as_vector(q, 6, "the joint values")
-        for i in range(6):
+        """`q` as a checked array; ArmError naming the first joint out of its range."""
+        q = self._joints(q)
+        for i in range(self.dof):
             if not (self._lower[i] - 1e-12 <= q[i] <= self._upper[i] + 1e-12):
                 raise ArmError(
-                    f"{JOINT_LABELS[i]} = {_fmt_joint(i, q[i])} is outside its range "
-                    f"{_fmt_joint(i, self._lower[i])} … {_fmt_joint(i, self._upper[i])}",
-                    "limits")
+                    f"{self.joint_labels[i]} = {self._joint_text(i, q[i])} is outside its "
+                    f"range {self._joint_text(i, self._lower[i])} … "
+                    f"{self._joint_text(i, self._upper[i])}", "limits")
         return np.clip(q, self._lower, self._upper)
 
     def set_q(self, q) -> None:
-        """Set the joints (limits checked, collisions not: see `move_to_q`)."""
+        """Set the joints (limits checked, collisions not: see `person_moves_to`)."""
         self._set(self.check_limits(q))
-
-    def move_to_q(self, q) -> np.ndarray:
-        """The operator moves the arm by hand to joints `q`.
-
-        Limits are checked, the path is not (a person steers round things), but the arm
-        cannot be pushed into a part or the table: a colliding final configuration is an
-        ArmError.  Returns the new joints.
-        """
-        q = self.check_limits(q)
-        pairs = self.collision_pairs(q)
-        if pairs:
-            raise ArmError(f"the arm cannot be put there: {self._pair_text(pairs)} "
-                           f"would collide", "collision")
-        self._set(q)
-        return q.copy()
 
     def _set(self, q: np.ndarray) -> None:
         self._q = np.array(q, dtype=float)
@@ -399,21 +243,21 @@ class Workcell:
     # --- Pointer ------------------------------------------------------------------------
     @property
     def tip_offset(self) -> np.ndarray:
-        """The physical pointer tip in DH frame 6 (ARM) coordinates."""
+        """The physical pointer tip in ARM's frame."""
         return self._tip_offset.copy()
 
     def bend(self, offset) -> None:
         """The person bends the pointer: its physical tip is now at `offset` in ARM's frame."""
-        offset = _as_vector(offset, 3, "the pointer tip offset")
+        offset = as_vector(offset, 3, "the pointer tip offset")
         if np.linalg.norm(offset) > 1.0:
-            raise ArmError(f"a pointer {np.linalg.norm(offset):.3f} m long is not a bendy "
-                           "pointer (at most 1 m)", "input")
+            raise ArmError(f"a pointer {self.length_text(np.linalg.norm(offset))} long is not "
+                           f"a bendy pointer (at most {self.length_text(1.0)})", "input")
         self._tip_offset = offset
 
     # --- Kinematics ---------------------------------------------------------------------
     def arm_pose(self, q=None) -> np.ndarray:
-        """ARM (DH frame 6) in the world at `q` (default: the current joints), from the plant."""
-        q = self._q if q is None else _as_vector(q, 6, "the joint values")
+        """ARM (the flange) in the world at `q` (default: the current joints), from the plant."""
+        q = self._q if q is None else self._joints(q)
         self._plant.SetPositions(self._work_plant, self._arm, q)
         return self._arm_frame.CalcPoseInWorld(self._work_plant).GetAsMatrix4()
 
@@ -423,7 +267,7 @@ class Workcell:
         return T[:3, :3] @ self._tip_offset + T[:3, 3]
 
     def _fk(self, q) -> np.ndarray:
-        return self._X_WB @ dh_forward(q)
+        return self._X_WB @ K.dh_forward(q)
 
     # --- Scene --------------------------------------------------------------------------
     def scene_frames(self) -> dict[str, np.ndarray]:
@@ -478,8 +322,8 @@ class Workcell:
         err = np.max(np.abs(self.arm_pose(q) - self._fk(q)))
         if err > 1e-9:
             raise ArmError(f"the scene's {ARM_MODEL} does not match the Stanford arm's DH table "
-                           f"(off by {err:.3g} m); include package://pointing/stanford_arm.sdf",
-                           "scene")
+                           f"(off by {self.length_text(err)}); include "
+                           "package://pointing/stanford_arm.sdf", "scene")
 
     def _find_home(self) -> np.ndarray:
         """The start configuration: boom 20° above horizontal, 0.55 m out, pointer straight
@@ -490,10 +334,10 @@ class Workcell:
         for th1 in (0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0):
             for th2 in (70.0, -70.0):
                 seed = np.array([math.radians(th1), math.radians(th2), 0.55, 0.0, 0.0, 0.0])
-                wrist = self._X_WB @ dh_transforms(seed)[3]
+                wrist = self._X_WB @ K.dh_transforms(seed)[3]
                 pose = np.eye(4)
                 pose[:3, :3] = down
-                pose[:3, 3] = wrist[:3, 3] + DH_D[5] * down[:, 2]
+                pose[:3, 3] = wrist[:3, 3] + K.DH_D[5] * down[:, 2]
                 for q in self._analytic(pose, seed):
                     q = np.clip(np.round(q, 12) + 0.0, self._lower, self._upper)
                     if not self.collision_pairs(q):
@@ -504,13 +348,13 @@ class Workcell:
     # --- Collisions ---------------------------------------------------------------------
     def in_collision(self, q=None) -> bool:
         """Whether the arm at `q` (default: current) collides with the scene or itself."""
-        q = self._q if q is None else _as_vector(q, 6, "the joint values")
+        q = self._q if q is None else self._joints(q)
         self._plant.SetPositions(self._work_plant, self._arm, q)
         return self._query().HasCollisions()
 
     def collision_pairs(self, q=None) -> list[tuple[str, str]]:
         """The colliding pairs at `q` (default: current), as readable names; [] if clear."""
-        q = self._q if q is None else _as_vector(q, 6, "the joint values")
+        q = self._q if q is None else self._joints(q)
         self._plant.SetPositions(self._work_plant, self._arm, q)
         query = self._query()
         if not query.HasCollisions():
@@ -548,11 +392,11 @@ class Workcell:
     def path_collision(self, q_from, q_to) -> tuple[float, list[tuple[str, str]]] | None:
         """The first collision on the joint-space straight line q_from -> q_to, as
         (fraction of the way, pairs), or None if the whole path is clear."""
-        q_from = _as_vector(q_from, 6, "the start joints")
-        q_to = _as_vector(q_to, 6, "the end joints")
+        q_from = self._joints(q_from, "the start joints")
+        q_to = self._joints(q_to, "the end joints")
         dq = q_to - q_from
-        n = max(np.max(np.abs(dq[_REVOLUTE])) / PATH_STEP_REVOLUTE,
-                abs(dq[PRISMATIC]) / PATH_STEP_PRISMATIC,
+        n = max(np.max(np.abs(dq[K.REVOLUTE])) / PATH_STEP_REVOLUTE,
+                abs(dq[K.PRISMATIC]) / PATH_STEP_PRISMATIC,
                 float(np.abs(dq) @ _LEVER) / PATH_STEP_CARTESIAN, 1.0)
         n = int(math.ceil(n))
         plant, ctx, arm = self._plant, self._work_plant, self._arm
@@ -566,15 +410,15 @@ class Workcell:
 
     # --- Inverse kinematics -------------------------------------------------------------
     def solve_ik(self, target_pose, seed=None) -> np.ndarray:
-        """Joints that put ARM (DH frame 6) at `target_pose` (4x4, world), inside the limits.
+        """Joints that put ARM at `target_pose` (4x4, world), inside the limits.
 
         The closed-form solution nearest `seed` (default: the current joints), Newton-polished;
         if there is none, damped least squares on the Jacobian from the seed, then seeded
         random restarts.
         Accurate to 1e-6 inch and 1e-4 degree.  ArmError("unreachable: ...") otherwise.
         """
-        target = _as_pose(target_pose)
-        seed = self._q if seed is None else _as_vector(seed, 6, "the IK seed")
+        target = as_pose(target_pose)
+        seed = self._q if seed is None else self._joints(seed, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
         # The closed-form solutions first (about 0.35 ms, nearest the seed first); damped
         # least squares and restarts only if there are none (singular or odd targets).
@@ -582,12 +426,13 @@ class Workcell:
         if sols:
             q, ok, best = sols[0], True, (0.0, 0.0)
         else:
-            q, ok, best = self._dls(target, seed, 40)
+            target_B = self._X_BW @ target
+            q, ok, best = K.stanford_dls(target_B, seed, self._lower, self._upper, 40)
             if not ok:
                 rng = np.random.default_rng(274)
                 for _ in range(12):
                     start = rng.uniform(self._lower, self._upper)
-                    q2, ok, err = self._dls(target, start, 40)
+                    q2, ok, err = K.stanford_dls(target_B, start, self._lower, self._upper, 40)
                     if ok:
                         q = q2
                         break
@@ -595,125 +440,24 @@ class Workcell:
         if not ok:
             raise ArmError(self._unreachable_text(target, best), "unreachable")
         # Verify against the plant itself.
-        eo, ep = _pose_error(self.arm_pose(q), target)
-        if np.linalg.norm(ep) > IK_POS_TOL or np.linalg.norm(eo) > IK_ROT_TOL:
+        eo, ep = pose_error(self.arm_pose(q), target)
+        if np.linalg.norm(ep) > K.IK_POS_TOL or np.linalg.norm(eo) > K.IK_ROT_TOL:
             raise ArmError("unreachable: the solver did not converge (off by "
-                           f"{np.linalg.norm(ep) * 1000:.3g} mm, "
+                           f"{self.length_text(np.linalg.norm(ep), 3)}, "
                            f"{math.degrees(np.linalg.norm(eo)):.3g}°)", "unreachable")
         return q
 
-    def _dls(self, target: np.ndarray, q0: np.ndarray, iters: int):
-        """Damped least squares from q0, clamped to the limits.
-
-        Returns (q, converged, (position error, angle error) of the best iterate)."""
-        q = q0.astype(float).copy()
-        lo, hi = self._lower, self._upper
-        X_BW = self._X_BW
-        target_B = X_BW @ target  # solve in the base frame
-        best = (math.inf, math.inf)
-        L = 0.5  # metres per radian when weighing orientation against position
-        history = []
-        for it in range(iters):
-            frames = dh_transforms(q)
-            eo, ep = _pose_error(frames[6], target_B)
-            np_, no = float(np.linalg.norm(ep)), float(np.linalg.norm(eo))
-            err = np_ + L * no
-            if err < best[0] + L * best[1]:
-                best = (np_, no)
-            if np_ < _AIM and no < _AIM:
-                return q, True, best
-            # Give up early when it is not converging (a far seed, a limit in the way).
-            history.append(err)
-            if it >= 8 and err > 0.5 * history[-5]:
-                break
-            J = _jacobian(frames)
-            J[:3] *= L
-            e = np.concatenate((L * eo, ep))
-            lam2 = (1e-2 * (np_ + L * no)) ** 2
-            dq = np.linalg.solve(J.T @ J + lam2 * np.eye(6), J.T @ e)
-            scale = max(np.max(np.abs(dq[_REVOLUTE])) / 0.5, abs(dq[PRISMATIC]) / 0.2, 1.0)
-            q = np.clip(q + dq / scale, lo, hi)
-        frames = dh_transforms(q)
-        eo, ep = _pose_error(frames[6], target_B)
-        np_, no = float(np.linalg.norm(ep)), float(np.linalg.norm(eo))
-        if np_ + L * no < best[0] + L * best[1]:
-            best = (np_, no)
-        ok = np_ < IK_POS_TOL / 10 and no < IK_ROT_TOL / 10
-        return q, ok, best
-
     def _analytic(self, target: np.ndarray, seed: np.ndarray,
                   with_limits: bool = True) -> list[np.ndarray]:
-        """The closed-form solutions for ARM at `target` (world), Newton-polished, sorted
-        nearest `seed` first; only those inside the limits unless `with_limits` is False."""
-        T = self._X_BW @ target
-        R6, o6 = T[:3, :3], T[:3, 3]
-        pw = o6 - DH_D[5] * R6[:, 2]  # wrist centre = DH frame 3's origin
-        e = DH_D[1] - DH_A[2]  # sideways offset of the wrist centre from the boom's plane
-        rho = math.hypot(pw[0], pw[1])
-        if rho < e:
-            return []
-        phi = math.atan2(pw[1], pw[0])
-        beta = math.asin(min(1.0, e / rho))
-        out = []
-        for th1 in (_wrap(phi - beta), _wrap(phi - math.pi + beta)):
-            c1, s1 = math.cos(th1), math.sin(th1)
-            v = pw - np.array([0.0, 0.0, DH_D[0]]) - e * np.array([-s1, c1, 0.0])
-            d3 = float(np.linalg.norm(v))
-            if d3 < 1e-9:
-                continue
-            th2 = math.atan2(v[0] * c1 + v[1] * s1, v[2])
-            R3 = dh_transforms([th1, th2, d3, 0.0, 0.0, 0.0])[3][:3, :3]
-            W = R3.T @ R6  # = Rz(θ4) Ry(θ5) Rz(θ6)
-            s5 = math.hypot(W[0, 2], W[1, 2])
-            if s5 < 1e-10:
-                if W[2, 2] < 0:
-                    continue  # θ5 = ±180°: far outside any wrist's range
-                total = math.atan2(W[1, 0], W[0, 0])
-                wrists = []
-                for th4 in (float(np.clip(seed[3], self._lower[3], self._upper[3])),
-                            _wrap(total / 2)):
-                    wrists.append((th4, 0.0, _wrap(total - th4)))
-            else:
-                th5 = math.atan2(s5, W[2, 2])
-                th4 = math.atan2(W[1, 2], W[0, 2])
-                th6 = math.atan2(W[2, 1], -W[2, 0])
-                wrists = [(th4, th5, th6), (_wrap(th4 + math.pi), -th5, _wrap(th6 + math.pi))]
-            for th4, th5, th6 in wrists:
-                q = self._newton(np.array([th1, th2, d3, th4, th5, th6]), T)
-                if q is None:
-                    continue
-                if with_limits:
-                    if np.any(q < self._lower - 1e-10) or np.any(q > self._upper + 1e-10):
-                        continue
-                    q = np.clip(q, self._lower, self._upper)
-                out.append(q)
-        out.sort(key=lambda q: float(np.sum((_WEIGHT * (q - seed)) ** 2)))
-        return out
-
-    def _newton(self, q: np.ndarray, target_B: np.ndarray) -> np.ndarray | None:
-        """A few undamped Newton steps on a closed-form solution (base-frame target)."""
-        for _ in range(8):
-            frames = dh_transforms(q)
-            eo, ep = _pose_error(frames[6], target_B)
-            if np.linalg.norm(ep) < _AIM and np.linalg.norm(eo) < _AIM:
-                return q
-            J = _jacobian(frames)
-            try:
-                q = q + np.linalg.solve(J, np.concatenate((eo, ep)))
-            except np.linalg.LinAlgError:
-                break
-        frames = dh_transforms(q)
-        eo, ep = _pose_error(frames[6], target_B)
-        if np.linalg.norm(ep) < IK_POS_TOL / 10 and np.linalg.norm(eo) < IK_ROT_TOL / 10:
-            return q
-        return None
+        """The closed-form solutions for ARM at `target` (world), sorted nearest `seed`."""
+        return K.stanford_ik(self._X_BW @ target, seed, self._lower, self._upper, with_limits)
 
     def _unreachable_text(self, target: np.ndarray, best: tuple[float, float]) -> str:
         """Why `target` cannot be reached: how close the solver got, and which joint limit is
         in the way when the pose is reachable geometrically."""
-        closest = (f"the closest the solver got was {best[0] * 1000:.1f} mm and "
+        closest = (f"the closest the solver got was {self.length_text(best[0], 3)} and "
                    f"{math.degrees(best[1]):.2f}° from the target pose (ARM at "
-                   f"{_fmt_point(target[:3, 3])})")
+                   f"{self.point_text(target[:3, 3])})")
         sols = self._analytic(target, self._q, with_limits=False)
         if not sols:
             return f"unreachable: {closest}"
@@ -723,31 +467,72 @@ class Workcell:
 
         q = min(sols, key=lambda q: float(np.sum(excess(q))))
         i = int(np.argmax(excess(q)))
-        return (f"unreachable: {closest}; the pose needs {JOINT_LABELS[i]} = "
-                f"{_fmt_joint(i, q[i])}, outside its range {_fmt_joint(i, self._lower[i])} … "
-                f"{_fmt_joint(i, self._upper[i])}")
+        return (f"unreachable: {closest}; the pose needs {self.joint_labels[i]} = "
+                f"{self._joint_text(i, q[i])}, outside its range "
+                f"{self._joint_text(i, self._lower[i])} … {self._joint_text(i, self._upper[i])}")
 
-    # --- Moving -------------------------------------------------------------------------
-    def move_to_pose(self, target_pose) -> np.ndarray:
-        """Move ARM to `target_pose` under computer control: IK from the current joints, then
-        the joint-space straight path is checked for collisions.  Returns the new joints."""
-        q = self.solve_ik(target_pose, self._q)
+    # --- Motion under computer control --------------------------------------------------
+    def _plan(self, q: np.ndarray, what: str) -> MotionPlan:
         hit = self.path_collision(self._q, q)
         if hit is not None:
             s, pairs = hit
             raise ArmError(f"the path would collide: {self._pair_text(pairs)} at "
                            f"{100 * s:.0f}% of the way", "collision")
+        return MotionPlan(self._q.copy(), q.copy(), (self._q.copy(), q.copy()), 1.0, 0.0, what)
+
+    def plan_to_pose(self, target_pose) -> MotionPlan:
+        """IK from the current joints, then the joint-space straight path checked for
+        collisions.  Never moves the arm."""
+        q = self.solve_ik(target_pose, self._q)
+        return self._plan(q, f"ARM to {self.point_text(self.arm_pose(q)[:3, 3])}")
+
+    def plan_to_joints(self, q) -> MotionPlan:
+        """A joint motion to `q`: limits and the straight path checked.  Never moves."""
+        q = self.check_limits(q)
+        return self._plan(q, f"a joint motion, ARM to {self.point_text(self.arm_pose(q)[:3, 3])}")
+
+    def execute(self, plan: MotionPlan, confirm: Confirm | None = None) -> np.ndarray:
+        """Make a planned motion (at once: a simulated arm needs no confirmation)."""
+        if not np.array_equal(plan.q_from, self._q):
+            raise ArmError("this motion was planned from another place than where the arm is "
+                           "now; plan it again", "refused")
+        self._set(plan.q_to)
+        return self._q.copy()
+
+    def stop(self) -> None:
+        """Nothing to stop: a simulated motion is made at once, never left in progress."""
+
+    # --- The person ---------------------------------------------------------------------
+    def hand_guide(self, wait: Callable[[], None]) -> np.ndarray:
+        """``free`` with nothing queued: ``wait()`` (jog mode in the REPL moves the arm while
+        it runs), then the joints."""
+        wait()
+        return self._q.copy()
+
+    def person_moves_to(self, q) -> np.ndarray:
+        """The simulated person moves the arm by hand to joints `q`.
+
+        Limits are checked, the path is not (a person steers round things), but the arm
+        cannot be pushed into a part or the table: a colliding final configuration is an
+        ArmError.  Returns the new joints.
+        """
+        q = self.check_limits(q)
+        pairs = self.collision_pairs(q)
+        if pairs:
+            raise ArmError(f"the arm cannot be put there: {self._pair_text(pairs)} "
+                           f"would collide", "collision")
         self._set(q)
         return q.copy()
 
-    # --- The simulated person touching a point ------------------------------------------
-    def touch_q(self, point_world, noise_sigma: float = 0.0, rng=None) -> np.ndarray:
+    def touch_q(self, point_world, noise_sigma: float = 0.0, rng=None,
+                direction: Sequence[float] | None = None) -> np.ndarray:
         """Joints at which the *physical* tip touches `point_world` (plus isotropic Gaussian
         noise of `noise_sigma` m), as a person pushing the arm would hold it: the pointer
         straight down if that can be done clear of everything, else tilted 20°, 40°, 60° in
-        eight directions; of the ways to hold it so, the one nearest the current joints.
-        Does not move the arm (see `move_to_q`)."""
-        point = _as_vector(point_world, 3, "the point to touch")
+        eight directions; with `direction` (world, unit: the shaft's way, tip first), only that
+        one.  Of the ways to hold it so, the one nearest the current joints.
+        Does not move the arm (see `person_moves_to`)."""
+        point = as_vector(point_world, 3, "the point to touch")
         try:
             sigma = float(noise_sigma)
         except (TypeError, ValueError) as exc:
@@ -755,6 +540,13 @@ class Workcell:
                            "input") from exc
         if not (sigma >= 0 and math.isfinite(sigma)):
             raise ArmError(f"the pointing noise must be >= 0, not {noise_sigma!r}", "input")
+        if direction is None:
+            directions = self._touch_directions()
+        else:
+            d = as_vector(direction, 3, "the pointer's direction")
+            if np.linalg.norm(d) < 1e-9:
+                raise ArmError("the pointer's direction must not be the zero vector", "input")
+            directions = [d / np.linalg.norm(d)]
         if sigma > 0:
             gen = self._rng if rng is None else rng
             point = point + gen.normal(0.0, sigma, 3)
@@ -763,17 +555,17 @@ class Workcell:
         u = offset / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
         seen_reach = False
         blocked: list[tuple[str, str]] = []
-        for d in self._touch_directions():
-            R0 = _rot_between(u, d)
+        for d in directions:
+            R0 = rot_between(u, d)
             best, best_cost = None, math.inf
             for k in range(24):
-                R6 = _rot_axis(d, k * math.pi / 12) @ R0
+                R6 = rot_axis(d, k * math.pi / 12) @ R0
                 pose = np.eye(4)
                 pose[:3, :3] = R6
                 pose[:3, 3] = point - R6 @ offset
                 for q in self._analytic(pose, self._q):
                     seen_reach = True
-                    cost = float(np.sum((_WEIGHT * (q - self._q)) ** 2))
+                    cost = float(np.sum((K.STANFORD_WEIGHT * (q - self._q)) ** 2))
                     if cost >= best_cost:
                         continue
                     pairs = self.collision_pairs(q)
@@ -785,10 +577,10 @@ class Workcell:
             if best is not None:
                 return best
         if not seen_reach:
-            raise ArmError(f"cannot touch {_fmt_point(point)}: the pointer tip cannot reach it "
-                           "within the joint limits", "unreachable")
-        raise ArmError(f"cannot touch {_fmt_point(point)}: every way of reaching it collides "
-                       f"({self._pair_text(blocked)})", "collision")
+            raise ArmError(f"cannot touch {self.point_text(point)}: the pointer tip cannot "
+                           "reach it within the joint limits", "unreachable")
+        raise ArmError(f"cannot touch {self.point_text(point)}: every way of reaching it "
+                       f"collides ({self._pair_text(blocked)})", "collision")
 
     @staticmethod
     def _touch_directions():
@@ -799,53 +591,3 @@ class Workcell:
                 a = k * math.pi / 4
                 yield np.array([math.sin(t) * math.cos(a), math.sin(t) * math.sin(a),
                                 -math.cos(t)])
-
-
-def _benchmark(n: int = 200, seed: int = 0) -> None:
-    """Time solve_ik on `n` random reachable targets (FK of random joints) from a near seed
-    (5° and 2 cm off) and from a far one (random joints).  `python -m pointing.runtime.arm`."""
-    import time
-
-    t0 = time.perf_counter()
-    cell = Workcell()
-    print(f"Workcell() built in {time.perf_counter() - t0:.2f} s")
-    rng = np.random.default_rng(seed)
-    lo, hi = cell.joint_limits
-    for mode in ("near", "far"):
-        times, fails, worst = [], 0, (0.0, 0.0)
-        for _ in range(n):
-            q_true = rng.uniform(lo, hi)
-            target = cell.arm_pose(q_true)
-            if mode == "near":
-                noise = np.r_[rng.normal(0, math.radians(5), 2), rng.normal(0, 0.02),
-                              rng.normal(0, math.radians(5), 3)]
-                start = np.clip(q_true + noise, lo, hi)
-            else:
-                start = rng.uniform(lo, hi)
-            t = time.perf_counter()
-            try:
-                q = cell.solve_ik(target, start)
-            except ArmError:
-                fails += 1
-                continue
-            times.append(time.perf_counter() - t)
-            eo, ep = _pose_error(cell.arm_pose(q), target)
-            worst = (max(worst[0], float(np.linalg.norm(ep))),
-                     max(worst[1], math.degrees(float(np.linalg.norm(eo)))))
-        ms = np.array(times) * 1e3
-        print(f"IK {mode:4s} seed: median {np.median(ms):.2f} ms, 90th percentile "
-              f"{np.percentile(ms, 90):.2f} ms, max {ms.max():.2f} ms; success "
-              f"{n - fails}/{n}; worst error {worst[0]:.1e} m, {worst[1]:.1e}°")
-    names = sorted(cell.scene_frames())
-    t = time.perf_counter()
-    for name in names:
-        cell.touch_q(cell.frame_pose(name)[:3, 3])
-    print(f"touch_q: {(time.perf_counter() - t) / len(names) * 1e3:.1f} ms per scene frame")
-    t = time.perf_counter()
-    for _ in range(200):
-        cell.in_collision(cell.home_q)
-    print(f"in_collision: {(time.perf_counter() - t) / 200 * 1e6:.0f} µs")
-
-
-if __name__ == "__main__":
-    _benchmark()
