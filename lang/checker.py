@@ -32,9 +32,8 @@ from pathlib import Path
 from typing import Sequence
 
 from . import ast as A
-from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrSyntaxError, PtrTypeError
+from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
 from .macros import Expander, MacroTable, builtin_table
-from .parser import parse
 from .registers import START, resolve
 from .ast import SYSTEM_NAMES
 from .typetable import BINARY, CONSTRUCT, UNARY
@@ -479,12 +478,13 @@ def check_program(program: A.Program, *, base_dir: Path | None = None,
 def check_text(text: str, name: str = "<input>", *, base_dir: Path | None = None,
                search_path: Sequence[Path] = (), table: MacroTable | None = None,
                interactive: bool = False) -> list[PtrError]:
-    """Parse and check a text; a syntax error is the one problem reported."""
-    try:
-        program = parse(text, name)
-    except PtrSyntaxError as e:
-        return [e]
+    """Parse (with recovery: :mod:`pointing.lang.recover`) and check a text: every
+    syntax error, in the order of the text, then what the check finds in the
+    statements that parsed."""
+    from .recover import parse_all
+    recovered = parse_all(text, name)
     if base_dir is None and name and not (name.startswith("<") or name == "-"):
         base_dir = Path(name).parent
-    return check_program(program, base_dir=base_dir, search_path=search_path, table=table,
-                         interactive=interactive)
+    return list(recovered.errors) + check_program(
+        recovered.program, base_dir=base_dir, search_path=search_path, table=table,
+        interactive=interactive)
