@@ -1,0 +1,149 @@
+"""The one-line descriptions of the language's words: one table for every place that
+explains PTR (the REPL's ``help``, the language server's hover, ``ptr doc``).
+
+``HELP`` maps a topic to (the one line shown in lists and on hover, more text
+for ``help TOPIC``); ``HELP_ALIASES`` maps the other words and spellings onto
+their topic; ``OPERATORS`` gives each operator of the arithmetic section its
+own line.  :func:`describe` is the one line for any word or symbol.
+"""
+from __future__ import annotations
+
+__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "describe", "topic_of"]
+
+# topic → (one line for the list, more for 'help TOPIC'); aliases map onto topics.
+HELP: dict[str, tuple[str, str]] = {
+    "new": ("new NAME — a new node under WORLD, independent, at the identity; N: points at it",
+            "new NAME creates a node called NAME and affixes it as an independent subnode of "
+            "WORLD at T 0 0 0 0 0 0.  N: is pushed and points at the new node.  Then affix it "
+            "to D: with rigid, nonrigid or independent."),
+    "rigid": ("rigid / nonrigid / independent — affix N: to D: that way",
+              "Affixes the node at N: to the node at D:, keeping its absolute location (the "
+              "memo's algorithm, with its cycle check).  The tree marks rigid *, nonrigid +, "
+              "independent -.  Teach a location while the node is independent, then affix: "
+              "storing |bore← after rigid moves BORE's rigid parent."),
+    "kill": ("kill [SPEC] — delete the subtree at SPEC (default N:); K: remembers it",
+             "kill deletes the subtree and pushes it on K: (4 deep).  k:↑ brings the last one "
+             "back, linked where it was.  WORLD, ARM, POINTER and FIDUCIAL cannot be killed."),
+    "copy": ("copy [SPEC] — copy the subtree at SPEC (default N:); N: points at the copy",
+             "The copy is independent under WORLD, at the same absolute location."),
+    "merge": ("merge — move every subpart of N: to D:, affixed the same way",
+              "merge unlinks all subparts of N: and affixes them to D: as they were affixed."),
+    "cursor": ("c:←SPEC  c:↑  c:∧ c:∨ c:< c:> — set, pop, move a cursor",
+               "Cursors N: D: P: R: M: T: K: are stacks of nodes (4 deep).  c:←spec pushes, c:↑ "
+               "pops, c:∧ (father) c:∨ (son) c:< (younger brother) c:> (elder brother) replace "
+               "without saving and chain: n:∧∧>.  A command with no cursor uses the last one "
+               "named.  N: the node worked on, D: the dad for affixing, P: the root for names, "
+               "R: the motion reference, M: the frame that moves, T: the top of the display, "
+               "K: killed structures."),
+    "stack": ("s:←VALUE  s:↑  s:↔ — push, pop, exchange on A: or B:",
+              "A: and B: hold 100 values, O: the last 10 popped.  Values: 3.5, v x y z, "
+              "t w θ φ x y z, @node (its XF), |node or node (its absolute location), a:, o:↑.  "
+              "The last stack named is the default: a:←2.54; ←10; * leaves 25.4."),
+    "store": ("@NODE←VALUE  |NODE←VALUE — store a node's relative (XF) or absolute location",
+              "@node←t … sets XF; |node←t … (or node←t …) sets the absolute location with the "
+              "memo's algorithm, which moves rigid parents.  WORLD and ARM cannot be stored into."),
+    "operators": ("+ - * / cross -- inverse magn dpart rpart vtrans construct xpart ypart zpart",
+                  "Operators pop their operands from the default stack (onto O:) and push the "
+                  "result: + - * / (scalars, vectors, trans·trans, trans·vector), cross, -- "
+                  "(minus), inverse, magn, dpart (displacement), rpart (rotation), vtrans "
+                  "(vector → trans), construct (three points → a frame), xpart ypart zpart."),
+    "amove": ("s:amove / s:dmove — move M: to R:·S:[0], or by S:[0] in R:'s axes",
+              "amove: S:[0] a trans; the arm moves so that abs(M:) = abs(R:)·S:[0].  dmove: "
+              "S:[0] a vector (translate M: in R:'s axes) or a trans.  Neither pops.  M: must be "
+              "carried by the arm."),
+    "free": ("free / joy — hand the arm to the person (jog mode here); Enter is 'stop arm'",
+             "With a hand action queued, free/joy carries it out.  With none, the interactive "
+             "interpreter opens jog mode: x/X y/Y z/Z move M: along R:'s axes, a/A b/B c/C turn "
+             "it about them (about M:'s origin), + and - change the step, Enter stops the arm, "
+             "Ctrl-C cancels (the arm goes back).  The journal gets the hand joints that "
+             "reproduce where you left the arm."),
+    "hand": ("hand touch FRAME [v x y z] | hand joints j1…j6 | hand bend v x y z — the person",
+             "The simulated operator: touch a scene frame (scene lists them) with the physical "
+             "pointer tip, or move the joints (degrees, d3 in length units); carried out at the "
+             "next free/joy.  hand bend bends the pointer at once."),
+    "scene": ("scene — list the scene frames (for hand touch)", "Lists each frame and where it is."),
+    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N",
+            "Units convert every location and vector; noise is the pointing noise (one standard "
+            "deviation, length units); seed seeds it."),
+    "save": ("save FILE / load FILE — the structure at N: to/from a file",
+             "save writes the subtree at N: (WORLD for everything); load affixes it independent "
+             "under WORLD and pushes N:."),
+    "al": ("al [FILE] — AL declarations for the structure at N:", "Without FILE, prints them."),
+    "use": ("use FILE — load a library of macro definitions", "Only macro definitions may be in it."),
+    "macro": ("macro NAME $p … = stmt; stmt   or   macro NAME $p … (lines) end",
+              "Defines a macro; NAME arg … calls it.  $p stands for a number, name or value."),
+    "edit": ("edit LHS — put LHS←value into the input line to correct it (interactive)",
+             "edit @handle loads the line with @handle←t … (full precision); change it and press "
+             "Enter.  edit a: pops A: into the line as a:←… without touching O:.  edit n: loads "
+             "n:←NAME.  Not inside macros."),
+    "print": ("print VALUE — type a value out in full precision", ""),
+    "show": ("show [c: | SPEC] — the display, a cursor (path and saved values), or a node", ""),
+    "setfid": ("setfid — calibrate the pointer on the fiducial (free, then ARM⁻¹·FID)",
+               "free; a:←arm; inverse; a:←fiducial; *; dpart; vtrans; @pointer←a:↑"),
+    "record": ("record — free, then push the pointer's position (a vector) on A:",
+               "free; a:←|pointer; dpart.  Three records and construct make a frame."),
+    "dx": ("dx D / dy D / dz D — move M: by D along R:'s axis", "dz -.01 = b:←v 0 0 -.01; dmove; ↑"),
+    "x": ("x C / y C / z C — move M: along R:'s axis until that coordinate in R: is C", ""),
+    "help": ("help [WORD] — this list, or more about WORD (REPL extension)", ""),
+    "quit": ("quit / exit (or Ctrl-D) — leave; asks first if there are unsaved changes",
+             "REPL extensions.  The journal keeps everything either way."),
+    "keys": ("keys — the keys of the interactive interpreter",
+             "Enter runs the line (or adds a line to an unfinished macro/comment); Alt-Enter adds "
+             "a line; Tab completes commands, macros, nodes, scene frames and files; Up/Down "
+             "history; Ctrl-C cancels the line or a running motion; Ctrl-D on an empty line "
+             "leaves; PageUp/PageDown scroll the tree.  In jog mode: x/X y/Y z/Z, a/A b/B c/C, "
+             "+/-, Enter, Ctrl-C."),
+}
+HELP_ALIASES = {
+    "nonrigid": "rigid", "independent": "rigid", "←": "stack", "<-": "stack", "↑": "stack",
+    "^": "stack", "pop": "stack", "↔": "stack", "<->": "stack", "exch": "stack", "a:": "stack",
+    "b:": "stack", "o:": "stack", "n:": "cursor", "d:": "cursor", "p:": "cursor", "r:": "cursor",
+    "m:": "cursor", "t:": "cursor", "k:": "cursor", "∧": "cursor", "∨": "cursor",
+    "getdad": "cursor", "getson": "cursor", "getybro": "cursor", "getebro": "cursor",
+    "@": "store", "|": "store", "dmove": "amove", "joy": "free", "load": "save",
+    "dy": "dx", "dz": "dx", "y": "x", "z": "x", "exit": "quit", "cursors": "cursor",
+    "stacks": "stack", "jog": "free",
+}
+for _op in ("+", "-", "*", "/", "cross", "--", "neg", "inverse", "magn", "dpart", "rpart", "vtrans",
+            "construct", "xpart", "ypart", "zpart"):
+    HELP_ALIASES[_op] = "operators"
+
+
+# Each operator on its own (S: is the stack named, or the default one; S:[0] its top).
+OPERATORS: dict[str, str] = {
+    "+": "+ — pops two values, pushes S:[1] + S:[0] (scalars, vectors; a scalar with a vector element-wise)",
+    "-": "- — pops two values, pushes S:[1] − S:[0]",
+    "*": "* — pops two values, pushes S:[1]·S:[0] (trans·trans composes, trans·vector transforms)",
+    "/": "/ — pops two values, pushes S:[1] / S:[0] (a scalar with a vector element-wise)",
+    "cross": "cross — pops two vectors, pushes their cross product S:[1] × S:[0]",
+    "neg": "-- (neg) — pops a scalar or a vector, pushes its negative",
+    "inverse": "inverse — pops a trans, pushes its inverse",
+    "magn": "magn — pops a vector, pushes its length (of a scalar: its absolute value)",
+    "dpart": "dpart — pops a trans, pushes its displacement (a vector)",
+    "rpart": "rpart — pops a trans, pushes its rotation (a trans without displacement)",
+    "vtrans": "vtrans — pops a vector, pushes the trans that translates by it",
+    "construct": "construct — pops three points (origin, a point on +z, a point in the xz-plane), "
+                 "pushes the frame they define",
+    "xpart": "xpart — pops a vector, pushes its x component",
+    "ypart": "ypart — pops a vector, pushes its y component",
+    "zpart": "zpart — pops a vector, pushes its z component",
+    "amove": HELP["amove"][0],
+    "dmove": HELP["amove"][0],
+}
+_OP_SPELLINGS = {"--": "neg"}
+
+
+def topic_of(word: str) -> str | None:
+    """The HELP topic of a word or symbol (case does not matter), or None."""
+    key = word.lower()
+    return key if key in HELP else HELP_ALIASES.get(key)
+
+
+def describe(word: str) -> str | None:
+    """The one-line description of a word or symbol of the language, or None."""
+    key = word.lower()
+    op = OPERATORS.get(_OP_SPELLINGS.get(key, key))
+    if op is not None:
+        return op
+    topic = topic_of(key)
+    return HELP[topic][0] if topic is not None else None
