@@ -8,14 +8,15 @@ only their output.  The package, by concern:
   (runs statements all-or-nothing, keeps the journal, ``edit``) and the
   :class:`View` the screen draws;
 * :mod:`.help` — ``help`` and ``help WORD``;
-* :mod:`.completion` — highlighting and Tab completion of the input line;
+* :mod:`.highlight` — highlighting of the input line (the language's tokenizer);
+* :mod:`.completion` — Tab completion of the input line;
 * :mod:`.jog` — jog mode (``free``/``joy`` with nothing queued);
 * :mod:`.screen` — the prompt_toolkit application;
 * :mod:`.pipe` — the plain line-by-line mode;
 * :mod:`.launch` — :func:`main`: start, resume, choose the mode.
 """
-from pointing.runtime.repl.completion import (KEYWORDS, STATEMENT_WORDS, highlight, make_completer,
-                                              make_lexer, tokens)
+from pointing.runtime.repl.completion import make_completer
+from pointing.runtime.repl.highlight import KEYWORDS, STATEMENT_WORDS, highlight, make_lexer, tokens
 from pointing.runtime.repl.core import (REPL_COMMANDS, Feeder, ReplCore, View, needs_more,
                                         repl_command, statement_texts, typein)
 from pointing.runtime.repl.help import HELP, HELP_ALIASES, help_text

@@ -1,132 +1,15 @@
-"""Highlighting and completion of PTR text in the input line.
+"""Completion of PTR text in the input line (the highlighting is :mod:`.highlight`).
 
-:func:`tokens` classes the text by simple token kinds (it is not the grammar and
-never fails); :func:`highlight` turns them into prompt_toolkit style fragments;
 :func:`make_completer` offers commands, macros, nodes, scene frames and files.
 """
 from __future__ import annotations
 
 import re
-from typing import Callable, Iterable
+from typing import Callable
 
-from pointing.lang.parser import RESERVED
 from pointing.runtime.repl.core import REPL_COMMANDS, View
 from pointing.runtime.repl.help import HELP
-
-_TOKEN = re.compile(r"""
-  (?P<comment>\{[^}]*\}?|\#[^\n]*)
-| (?P<string>"[^"\n]*"?)
-| (?P<frame>[a-z_][a-z0-9_]*(?:::[a-z_][a-z0-9_]*)+)
-| (?P<register>[a-z]:(?!:))
-| (?P<exch>↔|<->)
-| (?P<arrow>←|<-)
-| (?P<pop>↑|\^)
-| (?P<number>[+-]?(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?)
-| (?P<nav>∧|∨|/\\|\\/|<|>)
-| (?P<op>--|[-+*/])
-| (?P<loc>[@|])
-| (?P<param>\$[a-z][a-z0-9_]*)
-| (?P<word>[a-z][a-z0-9_]*(?:\.[a-z][a-z0-9_]*)*)
-| (?P<sep>;)
-| (?P<newline>\n)
-| (?P<space>[ \t\r\f]+)
-| (?P<other>.)
-""", re.I | re.X)
-
-KEYWORDS = frozenset(RESERVED - {"v", "t"}) | {"end"}
-STATEMENT_WORDS = ("new", "rigid", "nonrigid", "independent", "kill", "copy", "merge", "free",
-                   "joy", "save", "load", "al", "use", "edit", "print", "show", "set", "hand",
-                   "scene", "macro")
-PATH_WORDS = ("save", "load", "al", "use")
-_PATH_TOKEN = re.compile(r"[^\s;{}#\"]+")
-
-
-def tokens(text: str) -> list[tuple[str, str]]:
-    """(class, text) tokens of PTR text, for highlighting and completion only.
-
-    Words are classed as keyword, literal (v, t) or name; the word after save,
-    load, al and use is a path.  This is not the grammar: it never fails."""
-    out = []
-    i = 0
-    expect_path = False
-    while i < len(text):
-        if expect_path:
-            m = re.compile(r"[ \t]+").match(text, i)
-            if m:
-                out.append(("space", m.group()))
-                i = m.end()
-                continue
-            m = _PATH_TOKEN.match(text, i)
-            expect_path = False
-            if m and text[i] != '"':
-                out.append(("path", m.group()))
-                i = m.end()
-                continue
-        m = _TOKEN.match(text, i)
-        kind = m.lastgroup
-        tok = m.group()
-        if kind == "word":
-            low = tok.lower()
-            if low in KEYWORDS:
-                kind = "keyword"
-                expect_path = low in PATH_WORDS
-            elif low in ("v", "t"):
-                kind = "literal"
-            else:
-                kind = "name"
-        out.append((kind, tok))
-        i = m.end()
-    return out
-
-
-STYLE_OF = {
-    "comment": "class:pt.comment", "string": "class:pt.string", "path": "class:pt.string",
-    "frame": "class:pt.frame", "register": "class:pt.register", "arrow": "class:pt.arrow",
-    "exch": "class:pt.arrow", "pop": "class:pt.arrow", "number": "class:pt.number",
-    "nav": "class:pt.op", "op": "class:pt.op", "loc": "class:pt.loc", "param": "class:pt.param",
-    "keyword": "class:pt.keyword", "literal": "class:pt.literal", "name": "class:pt.name",
-    "macro": "class:pt.macro", "sep": "", "space": "", "newline": "", "other": "class:pt.other",
-}
-
-
-def highlight(text: str, macros: Iterable[str] = ()) -> list[list[tuple[str, str]]]:
-    """Style fragments per line (a ``{`` comment may span lines)."""
-    macros = set(macros)
-    lines: list[list[tuple[str, str]]] = [[]]
-    first = True
-    for kind, tok in tokens(text):
-        if kind == "name" and tok.lower() in macros:
-            kind = "macro"
-        if kind == "name" and first and tok.lower() in REPL_COMMANDS:
-            kind = "keyword"
-        if kind not in ("space", "comment", "newline"):
-            first = kind == "sep"
-        if kind == "newline":
-            first = True
-        style = STYLE_OF.get(kind, "")
-        parts = tok.split("\n")
-        for j, part in enumerate(parts):
-            if j:
-                lines.append([])
-            if part:
-                lines[-1].append((style, part))
-    return lines
-
-
-def make_lexer(get_macros: Callable[[], Iterable[str]]):
-    from prompt_toolkit.lexers import Lexer
-
-    class PtrLexer(Lexer):
-        """Highlights PTR by simple token classes (see :func:`tokens`)."""
-
-        def lex_document(self, document):
-            lines = highlight(document.text, get_macros())
-
-            def get_line(n: int):
-                return lines[n] if n < len(lines) else []
-            return get_line
-
-    return PtrLexer()
+from pointing.runtime.repl.highlight import PATH_WORDS, STATEMENT_WORDS, tokens
 
 
 def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]):

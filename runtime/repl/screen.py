@@ -18,7 +18,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 from pointing.lang.errors import PtrError
 from pointing.lang.parser import parse
-from pointing.runtime.repl.completion import make_completer, make_lexer
+from pointing.runtime.repl.completion import make_completer
+from pointing.runtime.repl.highlight import make_lexer
 from pointing.runtime.repl.core import ReplCore, needs_more, repl_command, statement_texts
 from pointing.runtime.repl.help import help_text
 from pointing.runtime.repl.jog import CancellableArm, Jogger
