@@ -34,7 +34,7 @@ from .tree import INDEPENDENT, RIGID, SYSTEM, Node, World
 from .values import cosd, sind
 
 __all__ = ["compile_al", "rot_text", "vector_text", "trans_text", "number_text",
-           "Namer", "pname_of", "RESERVED", "UNIT_WORDS", "LENGTH_IN_METERS", "DEFAULT_DIGITS"]
+           "Namer", "named_walk", "pname_of", "RESERVED", "UNIT_WORDS", "LENGTH_IN_METERS", "DEFAULT_DIGITS"]
 
 DEFAULT_DIGITS = 6
 
@@ -418,6 +418,39 @@ def _check_finite(name: str, xf) -> None:
         raise PtrRuntimeError(f"{name}'s location is not a finite number; it cannot be written as AL")
 
 
+def named_walk(world: World, root: Node, *, include_system: bool = False,
+               left_out: list[str] | None = None, namer: Namer | None = None):
+    """The structure at ``root`` in the order the AL backend writes it, with its unique names.
+
+    Yields ``(node, name, parent_name)`` in pre-order (eldest son first); ``parent_name``
+    is None for an object (a son of WORLD, or ``root`` itself when it is not WORLD).
+    Nodes with the SYSTEM flag and what hangs under them are skipped unless
+    ``include_system`` (or the node is ``root``); the user's parts so skipped are
+    appended to ``left_out``.  Every backend (AL and the exports) names nodes through
+    this walk, so a node has the same name in every output."""
+    namer = namer or Namer()
+    stack: list[tuple[Node, str | None]] = []
+    if root is world.root:
+        c = root.son  # youngest first onto the stack, so the eldest comes out first
+        while c is not None:
+            stack.append((c, None))
+            c = c.ebro
+    else:
+        stack.append((root, None))
+    while stack:
+        node, parent_al = stack.pop()
+        if node.flags & SYSTEM and not include_system and node is not root:
+            if left_out is not None:
+                _note_left_out(world, node, left_out)
+            continue
+        name = namer.name(node.pname, parent_al)
+        yield node, name, parent_al
+        c = node.son
+        while c is not None:
+            stack.append((c, name))
+            c = c.ebro
+
+
 def compile_al(world: World, root: Node, *, units: str = "inches", include_system: bool = False,
                digits: int = DEFAULT_DIGITS, ascii: bool = False) -> str:
     """AL declarations for the structure at ``root`` (WORLD: the whole model).
@@ -435,7 +468,6 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
     arrow = "<-" if ascii else "←"
     namer = Namer()
     cache: dict = {}
-    at_world = root is world.root
 
     decl_groups: list[list[str]] = []
     objects: list[str] = []
@@ -444,22 +476,9 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
     frames: list[str] = []
     left_out: list[str] = []
 
-    # pre-order walk (eldest son first) with pruning; each entry: node, parent's AL name
-    stack: list[tuple[Node, str | None]] = []
-    if at_world:
-        c = root.son  # youngest first onto the stack, so the eldest comes out first
-        while c is not None:
-            stack.append((c, None))
-            c = c.ebro
-    else:
-        stack.append((root, None))
     group: list[str] | None = None
-    while stack:
-        node, parent_al = stack.pop()
-        if node.flags & SYSTEM and not include_system and not (node is root):
-            _note_left_out(world, node, left_out)
-            continue
-        name = namer.name(node.pname, parent_al)
+    for node, name, parent_al in named_walk(world, root, include_system=include_system,
+                                             left_out=left_out, namer=namer):
         _check_finite(name, node.xf)
         if parent_al is None:  # an object: the top of the output
             group = [name]
@@ -477,10 +496,6 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
                 mode = "RIGIDLY" if node.how == RIGID else "NONRIGIDLY"
                 affixes.append(f"AFFIX {name} TO {parent_al} {mode}\n"
                                f"    AT {trans_text('TRANS', xf.R, xf.p, unit_word, digits, cache)};")
-        c = node.son
-        while c is not None:
-            stack.append((c, name))
-            c = c.ebro
 
     where = _comment_safe(world.path(root))
     out = ["{ AL declarations written by the pointing system (Grossman & Taylor, AIM-274)",

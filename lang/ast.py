@@ -231,6 +231,19 @@ class Al:
     via: tuple = _via()
 
 
+# The export formats (lang/exports), in the order the docs list them.
+EXPORT_FORMATS = ("sdf", "urdf", "directives", "tf")
+
+
+@dataclass(frozen=True, slots=True)
+class Export:
+    """``export FORMAT [file]`` (an extension): the structure at N: in another format."""
+    format: Union[str, Param]  # one of EXPORT_FORMATS, or a macro parameter
+    path: str | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
 @dataclass(frozen=True, slots=True)
 class Use:
     path: str
@@ -326,7 +339,7 @@ class MacroDef:
 
 
 Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
-                  Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                  Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
                   HandJoints, HandBend, Scene, MacroCall, MacroDef]
 
 
@@ -345,7 +358,7 @@ class Program:
 
 
 STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge,
-                   Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                   Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
                    HandJoints, HandBend, Scene, MacroCall, MacroDef)
 
 MOTION_OPS = ("amove", "dmove")

@@ -397,6 +397,14 @@ class _Checker:
         if st.setting == "seed" and (v < 0 or v != int(v)):
             raise _Fail("set seed takes a whole number ≥ 0", st.value.pos)
 
+    def _export(self, st: A.Export) -> None:
+        if st.format not in A.EXPORT_FORMATS:
+            raise _Fail(f"there is no export format {st.format!r}",
+                        hint="formats are: " + ", ".join(A.EXPORT_FORMATS))
+        if st.format == "tf" and st.path is None:
+            raise _Fail("export tf writes a ROS 2 bag, which is a folder, not text: it cannot be "
+                        "printed", hint="give the bag a folder name: export tf cell_tf")
+
     def _edit(self, st: A.Edit) -> None:
         if not self.interactive:
             raise _Fail("edit works only in the interactive interpreter",
@@ -429,7 +437,7 @@ class _Checker:
         A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
-        A.Print: _print, A.Show: _show, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Print: _print, A.Show: _show, A.Export: _export, A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }
 

@@ -141,6 +141,9 @@ class _Text:
         A.Save: lambda s, st: "save " + s.path(st.path),
         A.Load: lambda s, st: "load " + s.path(st.path),
         A.Al: lambda s, st: "al" if st.path is None else "al " + s.path(st.path),
+        A.Export: lambda s, st: " ".join(["export", st.format if type(st.format) is str
+                                          else s.value(st.format)]
+                                         + ([] if st.path is None else [s.path(st.path)])),
         A.Use: lambda s, st: "use " + s.path(st.path),
         A.Edit: lambda s, st: "edit " + s.value(st.lhs),
         A.Print: lambda s, st: "print " + s.value(st.source),

@@ -116,7 +116,9 @@ def _params_used(node, out: list) -> None:
     elif isinstance(node, tuple):
         for x in node:
             _params_used(x, out)
-    elif isinstance(node, (A.Save, A.Load, A.Al)):
+    elif isinstance(node, (A.Save, A.Load, A.Al, A.Export)):
+        if isinstance(node, A.Export) and isinstance(node.format, A.Param):
+            out.append(node.format)
         p = _path_param(node.path)
         if p is not None:
             out.append(A.Param(p, node.pos))
@@ -290,6 +292,9 @@ class _Subst:
             return replace(st, offset=self.value(st.offset))
         if t is A.Save or t is A.Load or t is A.Al:
             return replace(st, path=self.path(st, st.path))
+        if t is A.Export:
+            fmt = self.param(st.format, PATH).lower() if type(st.format) is A.Param else st.format
+            return replace(st, format=fmt, path=self.path(st, st.path))
         if t is A.MacroCall:
             return replace(st, args=tuple(self.param(a, ARG) if type(a) is A.Param else a
                                           for a in st.args))

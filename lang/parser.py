@@ -21,7 +21,7 @@ from .errors import Pos, PtrError, PtrSyntaxError, Source
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
-new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
+new rigid nonrigid independent kill copy merge free joy save load al export use edit print show set
 hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
 rpart vtrans construct xpart ypart zpart amove dmove
 """.split())
@@ -227,6 +227,17 @@ class _Build(Transformer):
 
     def al(self, children):
         return A.Al(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def export(self, children):
+        kw, fmt = children[0], children[1]
+        if fmt.type == "PARAM":
+            what = self._param(fmt)
+        else:
+            what = fmt.value.lower()
+            if what not in A.EXPORT_FORMATS:
+                raise self._err(f"there is no export format {fmt.value!r}", fmt,
+                                "formats are: " + ", ".join(A.EXPORT_FORMATS))
+        return A.Export(what, children[2] if len(children) > 2 else None, pos=self._p(kw))
 
     def use(self, children):
         return A.Use(children[1], pos=self._p(children[0]))

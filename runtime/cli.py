@@ -5,6 +5,7 @@
     ptr check FILE…           parse, expand and check scripts (no Drake)
     ptr fmt FILE…             print scripts in canonical form (no Drake)
     ptr al MODEL              compile a saved model (.json) or AL file to AL (no Drake)
+    ptr export MODEL --to F   export a saved model or AL file as sdf, urdf, directives or tf (no Drake)
 
 Drake is imported only by the commands that need the arm (run, repl).
 """
@@ -42,6 +43,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--keep-going", action="store_true", help="report an error and go on")
     r.add_argument("--al", metavar="OUT.al", help="write the final tree's AL declarations here")
     r.add_argument("--save", metavar="OUT.json", help="save the final tree (the whole model) here")
+    r.add_argument("--export", action="append", default=[], metavar="FORMAT:FILE", type=_export_spec,
+                   help="export the final tree (the whole model) as FORMAT (sdf, urdf, directives, "
+                        "tf) to FILE; may be repeated")
     r.add_argument("--no-check", action="store_true",
                    help="do not check the script before running it (see ptr check)")
     arm_opts(r)
@@ -65,11 +69,39 @@ def _parser() -> argparse.ArgumentParser:
                    help="length unit of the output (default: the model's)")
     a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
 
+    x = sub.add_parser("export", help="export a saved model or AL file (SDFormat, URDF, Drake "
+                                      "model directives, a ROS 2 /tf_static bag)",
+                       description="Export a saved model (.json) or AL file without Drake: "
+                                   "sdf (SDFormat frames), urdf (links and fixed joints), "
+                                   "directives (Drake model directives), tf (a ROS 2 bag of "
+                                   "/tf_static, a folder: needs -o). Lengths in metres.")
+    x.add_argument("model", help="MODEL.json (from save) or MODEL.al")
+    x.add_argument("--to", required=True, metavar="FORMAT", type=_export_format,
+                   help="sdf, urdf, directives or tf")
+    x.add_argument("-o", "--output", metavar="FILE",
+                   help="write here (for tf: the bag's folder) instead of standard output")
+
     i = sub.add_parser("repl", help="the interactive interpreter (the default)")
     i.add_argument("--resume", metavar="JOURNAL", help="replay a journal, then carry on")
     i.add_argument("--journal", metavar="FILE", help="where to write the journal")
     arm_opts(i)
     return p
+
+
+def _export_format(text: str) -> str:
+    from pointing.lang.ast import EXPORT_FORMATS
+    fmt = text.lower()
+    if fmt not in EXPORT_FORMATS:
+        raise argparse.ArgumentTypeError(f"there is no export format {text!r} "
+                                         f"(formats are: {', '.join(EXPORT_FORMATS)})")
+    return fmt
+
+
+def _export_spec(text: str) -> tuple[str, str]:
+    fmt, sep, path = text.partition(":")
+    if not sep or not path:
+        raise argparse.ArgumentTypeError(f"{text!r} is not FORMAT:FILE (as in sdf:cell.sdf)")
+    return _export_format(fmt), path
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -88,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
                            stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "al":
             return _cmd_al(args)
+        if cmd == "export":
+            return _cmd_export(args)
         if cmd == "run":
             return _cmd_run(args)
         if cmd == "repl" or cmd is None:
@@ -137,6 +171,50 @@ def _cmd_al(args) -> int:
             return 2
     else:
         sys.stdout.write(out)
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from pointing.lang import exports, model_io
+    from pointing.lang.errors import PtrError
+    path = Path(args.model)
+    try:
+        if path.suffix.lower() == ".al":
+            from pointing.lang.al_reader import read_al
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as e:
+                print(f"ptr export: cannot read {path}: {getattr(e, 'strerror', None) or e}",
+                      file=sys.stderr)
+                return 2
+            units = "inches"
+            world = read_al(text, str(path), units=units)
+            root = world.root
+        else:
+            world, root, units = model_io.load(path)
+        if args.output:
+            try:
+                count = exports.export_file(world, root, args.to, args.output, units)
+            except OSError as e:
+                print(f"ptr export: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+                return 2
+            print(f"ptr export: wrote {exports.dialect(args.to).description} ({count} frame"
+                  f"{'s' if count != 1 else ''}) to {args.output}", file=sys.stderr)
+            return 0
+        if not exports.dialect(args.to).text:
+            print(f"ptr export: a {args.to} export is a {exports.dialect(args.to).description}: a "
+                  f"folder, not text, so it cannot go to standard output; name the folder with -o "
+                  f"(ptr export {args.model} --to {args.to} -o cell_{args.to})", file=sys.stderr)
+            return 2
+        out = exports.export_text(world, root, args.to, units)
+    except model_io.ModelFileError as e:
+        print(f"ptr export: error: {e}", file=sys.stderr)
+        return 1
+    except PtrError as e:
+        from pointing.lang.errors import NOWHERE
+        print(f"ptr export: {e.render()}" if e.pos is NOWHERE else e.render(), file=sys.stderr)
+        return 1
+    sys.stdout.write(out)
     return 0
 
 
@@ -203,11 +281,13 @@ def _cmd_run(args) -> int:
         print(f"{name}: warning: {leftover} hand action(s) queued but never carried out "
               "(no free or joy after them)", file=sys.stderr)
     from pointing.lang import ast as A
-    for path, write in ((args.al, A.Al), (args.save, A.Save)):  # the whole final model
-        if path:
+    finals = [A.Al(args.al) if args.al else None, A.Save(args.save) if args.save else None]
+    finals += [A.Export(fmt, path) for fmt, path in args.export]
+    for write in finals:  # the whole final model
+        if write is not None:
             try:
                 session.run(A.Assign("N", A.Name(("WORLD",))))
-                session.run(write(path))
+                session.run(write)
             except PtrError as e:
                 print(e.render(), file=sys.stderr)
                 return 1

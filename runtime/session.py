@@ -699,6 +699,21 @@ class Session:
             raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
         self.out(f"wrote AL declarations for {self.world.path(self.cursor('N'))} to {st.path}")
 
+    def _x_Export(self, st: A.Export) -> None:
+        """``export FORMAT [file]`` (an extension): the structure at N: in another format."""
+        from pointing.lang import exports
+        root = self.cursor("N")
+        if st.path is None:
+            self.out(exports.export_text(self.world, root, st.format, self.units).rstrip("\n"))
+            return
+        try:
+            count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
+        except OSError as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        d = exports.dialect(st.format)
+        self.out(f"wrote {d.description} for {self.world.path(root)} ({count} frame"
+                 f"{'s' if count != 1 else ''}, metres) to {st.path}")
+
     def _x_Edit(self, st: A.Edit) -> None:
         if not self.interactive or self.edit_hook is None:
             raise PtrRuntimeError("edit works only in the interactive interpreter",

@@ -3,7 +3,9 @@ import subprocess
 import sys
 
 LANG_MODULES = ["ast", "parser", "formatter", "macros", "checker", "tools", "values", "tree",
-                "al", "al_reader", "model_io", "registers", "errors", "numbers", "typetable"]
+                "al", "al_reader", "model_io", "registers", "errors", "numbers", "typetable",
+                "exports", "exports.frames", "exports.sdf", "exports.urdf", "exports.directives",
+                "exports.tf"]
 
 
 def test_lang_imports_neither_drake_nor_the_runtime():

@@ -1,0 +1,207 @@
+"""The structure to export, as one flat list of frames, and the rotation forms the formats use.
+
+:func:`collect` walks the structure at a node with the AL backend's naming walk
+(:func:`pointing.lang.al.named_walk`), so every node has the name the AL
+declarations give it, and returns a :class:`Frames`: the names, each one's
+subpart parent, how it is affixed, and its XF in metres, stacked into numpy
+arrays so that the rotation forms are computed for all nodes at once.
+
+Rotations are written in forms that read back to the last bit or two:
+
+- :func:`rpy`: (roll, pitch, yaw) in radians with R = Rz(yaw)·Ry(pitch)·Rx(roll)
+  (URDF's and SDFormat's fixed-axis convention).  Near pitch = ±90° (gimbal lock)
+  roll and yaw are each ill-defined, but only their sum or difference matters;
+  yaw is taken first, then pitch and roll from Rz(−yaw)·R, so the three angles
+  rebuild R to rounding error even there.
+- :func:`quaternions`: (x, y, z, w), w ≥ 0 (tf's form), by Shepperd's method
+  (from the largest of w², x², y², z²), so that no component is found by
+  dividing by a small number.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..al import named_walk
+
+# A length unit in metres as a ratio of whole numbers: x·254/10000 rounds once, where
+# x·0.0254 rounds the factor too (12 inches: 0.3048, not 0.30479999999999996).
+METRES_RATIO = {"inches": (254, 10_000), "cm": (1, 100), "mm": (1, 1000), "m": (1, 1)}
+from ..errors import PtrRuntimeError
+from ..tree import INDEPENDENT, SYSTEM, Node, World
+
+
+@dataclass
+class Frames:
+    """The structure, flat, in pre-order (a parent before its sons).
+
+    ``parent[i]`` is the index of node i's subpart parent, or −1 for an object (a
+    son of WORLD, or the structure's root when that is not WORLD).  ``R[i]`` and
+    ``p[i]`` (metres) are node i's XF as the tree holds it: relative to its parent
+    when rigid or nonrigid, its absolute location when independent; an object's
+    is always its absolute location.  ``rel_R``/``rel_p``, when asked for, are
+    relative to the parent for every node, independent ones included (the
+    parent's location now, inverse, times the node's).
+    """
+
+    model: str                   # the model's name: the root's unique name, or "pointing"
+    at_world: bool               # the structure is the whole model (WORLD)
+    where: str                   # the structure's root as a path from WORLD
+    names: list[str]
+    parent: list[int]
+    how: list[int]
+    R: np.ndarray                # (n, 3, 3)
+    p: np.ndarray                # (n, 3), metres
+    left_out: list[str]          # the user's parts under the system's nodes, not exported
+    rel_R: np.ndarray | None = None
+    rel_p: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def absolute(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every frame's absolute location (R, p in metres), composed down the list."""
+        n = len(self.names)
+        AR = np.empty((n, 3, 3))
+        Ap = np.empty((n, 3))
+        R, p, par, how = self.R, self.p, self.parent, self.how
+        for i in range(n):
+            j = par[i]
+            if j < 0 or how[i] == INDEPENDENT:
+                AR[i], Ap[i] = R[i], p[i]
+            else:
+                AR[i] = AR[j] @ R[i]
+                Ap[i] = AR[j] @ p[i] + Ap[j]
+        return AR, Ap
+
+
+def collect(world: World, root: Node, units: str, *, relative: bool = False,
+            what: str = "export") -> Frames:
+    """The structure at ``root`` as :class:`Frames` (lengths converted from ``units`` to metres).
+
+    Errors (a :class:`PtrRuntimeError`, nothing changed): ``root`` is one of the
+    system's own nodes (ARM, POINTER, FIDUCIAL), or killed; the structure holds no
+    part; a location is not finite.  ``relative``: also fill ``rel_R``/``rel_p``."""
+    ratio = METRES_RATIO.get(units)
+    if ratio is None:
+        raise PtrRuntimeError(f"there is no length unit {units!r}",
+                              hint="units are: " + ", ".join(METRES_RATIO))
+    if not root.alive or not world.is_ancestor(world.root, root):
+        raise PtrRuntimeError(f"{root.pname} is not a node of this model (it was killed?)")
+    at_world = root is world.root
+    if root.flags & SYSTEM and not at_world:
+        raise PtrRuntimeError(f"N: is {root.pname}, one of the system's own nodes, which the "
+                              f"{what} leaves out",
+                              hint="set N: to a part, or to WORLD for the whole model")
+    names: list[str] = []
+    parent: list[int] = []
+    how: list[int] = []
+    nodes: list[Node] = []
+    left_out: list[str] = []
+    index: dict[str, int] = {}
+    for node, name, parent_name in named_walk(world, root, left_out=left_out):
+        index[name] = len(names)
+        names.append(name)
+        parent.append(-1 if parent_name is None else index[parent_name])
+        how.append(node.how)
+        nodes.append(node)
+    if not names:
+        shown = (": " + ", ".join(left_out[:4]) + (", …" if len(left_out) > 4 else "")
+                 + " hang under the arm") if left_out else ""
+        raise PtrRuntimeError(f"there is nothing to {what}: WORLD holds no parts{shown}",
+                              hint="make a part first (new NAME), or load a model")
+    n = len(names)
+    R = np.empty((n, 3, 3))
+    p = np.empty((n, 3))
+    for i, node in enumerate(nodes):
+        xf = world.abs_loc(node) if parent[i] < 0 else node.xf
+        R[i] = xf.R
+        p[i] = xf.p
+    num, den = ratio
+    p *= num
+    p /= den
+    bad = ~(np.isfinite(R).all(axis=(1, 2)) & np.isfinite(p).all(axis=1))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise PtrRuntimeError(f"{names[i]}'s location is not a finite number; it cannot be exported")
+    model = "pointing" if at_world else names[0]
+    out = Frames(model, at_world, world.path(root), names, parent, how, R, p, left_out)
+    if relative:
+        out.rel_R, out.rel_p = R.copy(), p.copy()
+        for i, node in enumerate(nodes):
+            if how[i] == INDEPENDENT and parent[i] >= 0:
+                dad = world.abs_loc(node.dad)
+                Rt = dad.R.T
+                out.rel_R[i] = Rt @ R[i]
+                out.rel_p[i] = Rt @ (p[i] - dad.p * num / den)
+    return out
+
+
+# -- rotation forms ---------------------------------------------------------------
+def rpy(R: np.ndarray) -> np.ndarray:
+    """(n, 3) roll, pitch, yaw in radians for (n, 3, 3) rotations R = Rz(y)·Ry(p)·Rx(r)."""
+    yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    # M = Rz(−yaw)·R = Ry(pitch)·Rx(roll): its rows 0 and 1 without the yaw
+    m00 = c * R[:, 0, 0] + s * R[:, 1, 0]
+    m11 = c * R[:, 1, 1] - s * R[:, 0, 1]
+    m12 = c * R[:, 1, 2] - s * R[:, 0, 2]
+    pitch = np.arctan2(-R[:, 2, 0], m00)
+    roll = np.arctan2(-m12, m11)
+    out = np.stack([roll, pitch, yaw], axis=1) + 0.0  # + 0.0: no −0
+    out[out == -np.pi] = np.pi  # the same rotation; the positive one reads better
+    return out
+
+
+def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    """Rz(y)·Ry(p)·Rx(r), the rotation that an (r, p, y) triple denotes."""
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def quaternions(R: np.ndarray) -> np.ndarray:
+    """(n, 4) unit quaternions (x, y, z, w), w ≥ 0, of (n, 3, 3) rotations."""
+    r00, r01, r02 = R[:, 0, 0], R[:, 0, 1], R[:, 0, 2]
+    r10, r11, r12 = R[:, 1, 0], R[:, 1, 1], R[:, 1, 2]
+    r20, r21, r22 = R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]
+    # 4·(w², x², y², z²), each from the diagonal
+    big = np.stack([1.0 + r00 + r11 + r22, 1.0 + r00 - r11 - r22,
+                    1.0 - r00 + r11 - r22, 1.0 - r00 - r11 + r22], axis=1)
+    k = np.argmax(big, axis=1)
+    q = np.empty((len(R), 4))  # x y z w
+    for case in range(4):
+        sel = k == case
+        if not sel.any():
+            continue
+        t = np.sqrt(np.maximum(big[sel, case], 0.0))  # 2·|component|
+        h = 0.5 / t
+        a, b, c = r21[sel] - r12[sel], r02[sel] - r20[sel], r10[sel] - r01[sel]
+        d, e, f = r01[sel] + r10[sel], r02[sel] + r20[sel], r12[sel] + r21[sel]
+        if case == 0:    # w largest
+            q[sel] = np.stack([a * h, b * h, c * h, 0.5 * t], axis=1)
+        elif case == 1:  # x largest
+            q[sel] = np.stack([0.5 * t, d * h, e * h, a * h], axis=1)
+        elif case == 2:  # y largest
+            q[sel] = np.stack([d * h, 0.5 * t, f * h, b * h], axis=1)
+        else:            # z largest
+            q[sel] = np.stack([e * h, f * h, 0.5 * t, c * h], axis=1)
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    q[q[:, 3] < 0] *= -1.0
+    return q + 0.0
+
+
+def quaternion_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
+    """The rotation a unit quaternion (x, y, z, w) denotes."""
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def number(x: float) -> str:
+    """A float in full precision (the shortest decimal that reads back to it): 0.508, 1, -0.25."""
+    s = repr(x + 0.0)
+    return s[:-2] if s.endswith(".0") else s

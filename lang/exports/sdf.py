@@ -1,0 +1,75 @@
+"""``sdf``: an SDFormat model of frames.
+
+The structure becomes one static model holding one link, the model's root (``WORLD``
+when the structure is the whole model, else the structure's root part at its
+absolute location), and one ``<frame>`` per other node::
+
+    <model name="pointing">
+      <static>true</static>
+      <link name="WORLD"/>
+      <frame name="BRACKET" attached_to="WORLD"><pose relative_to="WORLD">…</pose></frame>
+      <frame name="BRACKET_BORE" attached_to="BRACKET"><pose relative_to="BRACKET">…</pose></frame>
+
+A rigid or nonrigid node is attached to its subpart parent, its pose its XF relative
+to it; an independent node is attached to the model's root, its pose its absolute
+location (relative to ``__model__``, the model's frame).  Poses are ``x y z roll
+pitch yaw`` in metres and radians, in full precision.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..tree import INDEPENDENT
+from . import Dialect
+from .frames import Frames, number, rpy
+
+
+class Sdf(Dialect):
+    name = "sdf"
+    description = "SDFormat model of frames"
+    suffix = ".sdf"
+    relative = False
+    lost = ("rigid and nonrigid are both attached frames (an SDFormat frame always moves with "
+            "what it is attached to); an independent node is attached to the model's root, so "
+            "its subpart parent shows only in its name")
+
+    def generate(self, frames: Frames) -> str:
+        names, parent, how = frames.names, frames.parent, frames.how
+        rows = np.concatenate([frames.p + 0.0, rpy(frames.R)], axis=1).tolist()
+        root = "WORLD" if frames.at_world else names[0]
+        where = frames.where
+        out = ['<?xml version="1.0"?>',
+               "<!-- SDFormat frames written by the pointing system (Grossman & Taylor, AIM-274)",
+               f"     for the structure at {where}; lengths in metres, angles in radians "
+               "(x y z roll pitch yaw).",
+               "     Rigid and nonrigid subparts are frames attached to their parent; independent "
+               "ones are",
+               f"     attached to {root} at their absolute location."]
+        if frames.left_out:
+            out.append("     Not written (under the system's own nodes): "
+                       + ", ".join(frames.left_out[:8]) + (", ..." if len(frames.left_out) > 8 else ""))
+        out[-1] += " -->"
+        out += ['<sdf version="1.7">', f'  <model name="{frames.model}">',
+                "    <static>true</static>"]
+        if frames.at_world:
+            out.append('    <link name="WORLD"/>')
+        for i, name in enumerate(names):
+            pose = " ".join(number(v) for v in rows[i])
+            j = parent[i]
+            if j < 0:
+                if frames.at_world:
+                    out.append(f'    <frame name="{name}" attached_to="WORLD">'
+                               f'<pose relative_to="WORLD">{pose}</pose></frame>')
+                else:
+                    out.append(f'    <link name="{name}"><pose relative_to="__model__">{pose}'
+                               "</pose></link>")
+            elif how[i] == INDEPENDENT:
+                out.append(f'    <frame name="{name}" attached_to="{root}">'
+                           f'<pose relative_to="__model__">{pose}</pose></frame>')
+            else:
+                p = names[j]
+                out.append(f'    <frame name="{name}" attached_to="{p}">'
+                           f'<pose relative_to="{p}">{pose}</pose></frame>')
+        out += ["  </model>", "</sdf>", ""]
+        return "\n".join(out)
+

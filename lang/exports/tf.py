@@ -1,0 +1,157 @@
+"""``tf``: a ROS 2 bag holding the structure as one ``/tf_static`` message.
+
+The bag (a rosbag2 folder: ``metadata.yaml`` and one sqlite3 ``.db3`` file, format
+version 9) has one topic, ``/tf_static``, of type ``tf2_msgs/msg/TFMessage``,
+recorded with the QoS that tf2's static broadcaster offers (reliable, transient
+local, keep last 1), so that ``ros2 bag play`` republishes it latched, as tf2
+listeners expect.  Its one message holds one ``geometry_msgs/TransformStamped``
+a node, in pre-order (a parent before its sons): ``header.frame_id`` the subpart
+parent's name (``world`` for an object), ``child_frame_id`` the node's name, the
+transform its location relative to the parent (for an independent node, the
+parent's location now, inverse, times its absolute location), in metres, the
+rotation a unit quaternion.
+
+It is written with the ``rosbags`` library (pure Python; no ROS install is
+needed), into a temporary folder beside the target that is then renamed into
+place, so the target is never half written.  An existing bag at the target is
+replaced; anything else there is left alone (an error).
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+
+from ..errors import PtrRuntimeError
+from . import Dialect
+from .frames import Frames, quaternions
+
+TOPIC = "/tf_static"
+MSGTYPE = "tf2_msgs/msg/TFMessage"
+BAG_VERSION = 9
+
+
+def _rosbags():
+    try:
+        from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                        QosReliability, QosTime)
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError as e:  # pragma: no cover - rosbags is a dependency
+        raise PtrRuntimeError(f"the tf export needs the rosbags library, which is not installed ({e})",
+                              hint="pip install rosbags") from None
+    return (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime,
+            StoragePlugin, Writer, Stores, get_typestore)
+
+
+def static_qos():
+    """The QoS tf2's static broadcaster offers: reliable, transient local, keep last 1."""
+    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime, *_ = _rosbags()
+    infinite = QosTime(sec=9223372036, nsec=854775807)  # RMW_DURATION_INFINITE
+    return Qos(history=QosHistory.KEEP_LAST, depth=1, reliability=QosReliability.RELIABLE,
+               durability=QosDurability.TRANSIENT_LOCAL, deadline=infinite, lifespan=infinite,
+               liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=infinite,
+               avoid_ros_namespace_conventions=False)
+
+
+class Tf(Dialect):
+    name = "tf"
+    description = "ROS 2 bag of /tf_static"
+    text = False
+    suffix = ""
+    relative = True
+    lost = ("every transform is static: rigid, nonrigid and independent are not told apart, "
+            "and an independent node is a child of its subpart parent where it is now")
+
+    def transforms(self, frames: Frames) -> list[tuple[str, str, list[float], list[float]]]:
+        """(parent frame id, child frame id, [x y z] in metres, [qx qy qz qw]) a node."""
+        names, parent = frames.names, frames.parent
+        p = (frames.rel_p + 0.0).tolist()
+        q = quaternions(frames.rel_R).tolist()
+        return [("world" if parent[i] < 0 else names[parent[i]], names[i], p[i], q[i])
+                for i in range(len(names))]
+
+    def message(self, frames: Frames, stamp_ns: int):
+        """(the serialized TFMessage, the typestore)."""
+        *_, Stores, get_typestore = _rosbags()
+        store = get_typestore(Stores.ROS2_JAZZY)
+        T = store.types
+        Time = T["builtin_interfaces/msg/Time"]
+        Header = T["std_msgs/msg/Header"]
+        TransformStamped = T["geometry_msgs/msg/TransformStamped"]
+        Transform = T["geometry_msgs/msg/Transform"]
+        Vector3 = T["geometry_msgs/msg/Vector3"]
+        Quaternion = T["geometry_msgs/msg/Quaternion"]
+        TFMessage = T[MSGTYPE]
+        stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+        out = [TransformStamped(header=Header(stamp=stamp, frame_id=par), child_frame_id=child,
+                                transform=Transform(translation=Vector3(x=x, y=y, z=z),
+                                                    rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
+               for par, child, (x, y, z), (qx, qy, qz, qw) in self.transforms(frames)]
+        return store.serialize_cdr(TFMessage(transforms=out), MSGTYPE), store
+
+    def write(self, frames: Frames, path: Path, stamp_ns: int | None = None) -> None:
+        """Write the bag folder ``path``; replaces a bag there, refuses anything else."""
+        *_, StoragePlugin, Writer, _s, _g = _rosbags()
+        if stamp_ns is None:
+            stamp_ns = time.time_ns()
+        target = Path(os.path.realpath(path)) if os.path.islink(path) else Path(path)
+        if target.exists() and not is_bag(target):
+            kind = "a folder that is not a ROS 2 bag" if target.is_dir() else "a file"
+            raise PtrRuntimeError(f"{path} is {kind}; the tf export writes a bag folder there "
+                                  "only when nothing (or an older bag) is in the way",
+                                  hint="choose another name, or remove it first")
+        folder = target.parent if str(target.parent) else Path(".")
+        data, store = self.message(frames, stamp_ns)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder))
+        try:
+            new = tmp / target.name
+            with Writer(new, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3) as w:
+                conn = w.add_connection(TOPIC, MSGTYPE, typestore=store,
+                                        offered_qos_profiles=[static_qos()])
+                w.write(conn, stamp_ns, data)
+            if target.exists():
+                old = tmp / (target.name + ".old")
+                os.rename(target, old)
+                try:
+                    os.rename(new, target)
+                except BaseException:
+                    os.rename(old, target)
+                    raise
+            else:
+                os.rename(new, target)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def is_bag(path: Path) -> bool:
+    """A rosbag2 folder: a folder whose metadata.yaml says so."""
+    meta = path / "metadata.yaml"
+    try:
+        return path.is_dir() and "rosbag2_bagfile_information" in meta.read_text(encoding="utf-8")[:4096]
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def read_bag(path: str | os.PathLike) -> list[tuple[str, str, list[float], list[float]]]:
+    """The transforms of every /tf_static message of a bag (for tests and checks):
+    (parent frame id, child frame id, [x y z], [qx qy qz qw])."""
+    *_, Stores, get_typestore = _rosbags()
+    from rosbags.rosbag2 import Reader
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out = []
+    with Reader(path) as r:
+        conns = [c for c in r.connections if c.topic == TOPIC]
+        for conn, _t, raw in r.messages(connections=conns):
+            msg = store.deserialize_cdr(raw, conn.msgtype)
+            for t in msg.transforms:
+                tr, ro = t.transform.translation, t.transform.rotation
+                out.append((t.header.frame_id, t.child_frame_id, [tr.x, tr.y, tr.z],
+                            [ro.x, ro.y, ro.z, ro.w]))
+    return out
+
+
+__all__ = ["Tf", "read_bag", "is_bag", "static_qos", "TOPIC", "MSGTYPE"]

@@ -1,0 +1,49 @@
+"""``urdf``: links joined by fixed joints, the subpart tree preserved.
+
+One link per node and one more, ``world``, the tree's root (Drake welds a link of
+that name to its world; ROS takes it as the fixed frame).  Each node's link hangs
+from its subpart parent's link (an object's from ``world``) by a fixed joint
+``NAME_joint`` whose ``<origin xyz rpy>`` is the node's location relative to the
+parent: its XF when rigid or nonrigid, the parent's location now, inverse, times
+its absolute location when independent.  Metres and radians, full precision.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import Dialect
+from .frames import Frames, number, rpy
+
+
+class Urdf(Dialect):
+    name = "urdf"
+    description = "URDF robot of links and fixed joints"
+    suffix = ".urdf"
+    relative = True
+    lost = ("every joint is fixed: rigid, nonrigid and independent are not told apart, and an "
+            "independent node is fixed to its subpart parent where it is now")
+
+    def generate(self, frames: Frames) -> str:
+        names, parent = frames.names, frames.parent
+        rows = np.concatenate([frames.rel_p + 0.0, rpy(frames.rel_R)], axis=1).tolist()
+        where = frames.where
+        out = ['<?xml version="1.0"?>',
+               "<!-- URDF written by the pointing system (Grossman & Taylor, AIM-274) for the "
+               f"structure at {where}:",
+               "     one link per node, joined to its subpart parent by a fixed joint; lengths in "
+               "metres,",
+               "     angles in radians (rpy: roll about x, pitch about y, yaw about z, fixed axes)."]
+        if frames.left_out:
+            out.append("     Not written (under the system's own nodes): "
+                       + ", ".join(frames.left_out[:8]) + (", ..." if len(frames.left_out) > 8 else ""))
+        out[-1] += " -->"
+        out += [f'<robot name="{frames.model}">', '  <link name="world"/>']
+        for i, name in enumerate(names):
+            j = parent[i]
+            x, y, z, r, p, w = (number(v) for v in rows[i])
+            out.append(f'  <link name="{name}"/>\n'
+                       f'  <joint name="{name}_joint" type="fixed">'
+                       f'<parent link="{"world" if j < 0 else names[j]}"/><child link="{name}"/>'
+                       f'<origin xyz="{x} {y} {z}" rpy="{r} {p} {w}"/></joint>')
+        out += ["</robot>", ""]
+        return "\n".join(out)
