@@ -69,6 +69,12 @@ HELP: dict[str, tuple[str, str]] = {
              "save writes the subtree at N: (WORLD for everything); load affixes it independent "
              "under WORLD and pushes N:."),
     "al": ("al [FILE] — AL declarations for the structure at N:", "Without FILE, prints them."),
+    "export": ("export FORMAT [FILE] — the structure at N: as sdf, urdf, directives or tf "
+               "(extension)",
+               "sdf: an SDFormat model of frames; urdf: links and fixed joints; directives: Drake "
+               "model directives (add_frame); tf: a ROS 2 bag of /tf_static (a folder: FILE is "
+               "needed).  Lengths in metres; names as in the AL declarations.  Without FILE, "
+               "prints the text.  See docs/exports.md."),
     "use": ("use FILE — load a library of macro definitions", "Only macro definitions may be in it."),
     "macro": ("macro NAME $p … = stmt; stmt   or   macro NAME $p … (lines) end",
               "Defines a macro; NAME arg … calls it.  $p stands for a number, name or value."),
