@@ -261,12 +261,17 @@ class Show:
 
 
 UNITS = ("inches", "cm", "mm", "m")
+#: ``set speed``: the default fraction of the arm's maximum joint speed (slow, for a live robot),
+#: and the message for a fraction outside (0, 1].
+SPEED_DEFAULT = 0.1
+SPEED_RANGE = "set speed takes a fraction of the arm's maximum speed, more than 0 and at most 1"
 
 
 @dataclass(frozen=True, slots=True)
 class Set:
-    """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``."""
-    setting: str  # 'units' | 'noise' | 'seed'
+    """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``, ``set speed FRACTION``
+    (an extension: the speed of computer-made motions, a fraction of the arm's maximum)."""
+    setting: str  # 'units' | 'noise' | 'seed' | 'speed'
     value: Union[str, Number, Param]
     pos: Pos = _pos()
     via: tuple = _via()

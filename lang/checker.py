@@ -396,6 +396,8 @@ class _Checker:
             raise _Fail("set noise takes a standard deviation ≥ 0", st.value.pos)
         if st.setting == "seed" and (v < 0 or v != int(v)):
             raise _Fail("set seed takes a whole number ≥ 0", st.value.pos)
+        if st.setting == "speed" and not (0 < v <= 1):
+            raise _Fail(A.SPEED_RANGE, st.value.pos)
 
     def _edit(self, st: A.Edit) -> None:
         if not self.interactive:

@@ -33,7 +33,7 @@ NAV_MOVES = {"∧": "dad", "/\\": "dad", "getdad": "dad",
 
 OP_NAMES = {"--": "neg", "neg": "neg", "+": "+", "-": "-", "*": "*", "/": "/"}
 
-SETTINGS = ("units", "noise", "seed")
+SETTINGS = ("units", "noise", "seed", "speed")
 
 # What a user would call each token, for "expected …" messages.
 TOKEN_WORDS = {
@@ -245,7 +245,7 @@ class _Build(Transformer):
         setting = name_tok.value.lower()
         if setting not in SETTINGS:
             raise self._err(f"there is no setting {name_tok.value!r}", name_tok,
-                            "settings are: units, noise, seed")
+                            "settings are: units, noise, seed, speed")
         if setting == "units":
             if not (value.type == "NAME" and value.value.lower() in A.UNITS):
                 raise self._err("set units takes inches, cm, mm or m", value)

@@ -65,6 +65,7 @@ class _Snapshot:
     units: str
     noise_m: float
     seed: int
+    speed: float
     rng_state: dict
     queue: list
     dirty: bool
@@ -101,6 +102,7 @@ class Session:
         self.units = "inches"
         self.noise_m = 0.0
         self.seed = 0
+        self.speed = A.SPEED_DEFAULT   # set speed: computer-made motions, a fraction of the maximum
         self.rng = np.random.default_rng(0)
         self.queue: list[HandAction] = []
         self.table = builtin_table()
@@ -224,12 +226,13 @@ class Session:
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
                          {k: list(v) for k, v in self.stacks.items()},
-                         self.defaults, self.units, self.noise_m, self.seed,
+                         self.defaults, self.units, self.noise_m, self.seed, self.speed,
                          self.rng.bit_generator.state, list(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         self.cursors, self.stacks = s.cursors, s.stacks
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
+        self.speed = s.speed
         self.rng.bit_generator.state = s.rng_state
         self.queue, self.dirty = s.queue, s.dirty
 
@@ -608,7 +611,11 @@ class Session:
             self.set_units(st.value)
             return
         v = self._atom(st.value)
-        if st.setting == "noise":
+        if st.setting == "speed":
+            if not (0 < v <= 1):
+                raise PtrRuntimeError(A.SPEED_RANGE, st.value.pos)
+            self.speed = v
+        elif st.setting == "noise":
             if v < 0 or not math.isfinite(v):
                 raise PtrRuntimeError("set noise takes a standard deviation ≥ 0", st.value.pos)
             self.noise_m = v * self.metres

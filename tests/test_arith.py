@@ -158,3 +158,15 @@ def test_typeout_reads_back(t):
     back = Trans.from_angles(w, th, ph, x, y, z)
     dp, da = distance(back, t)
     assert dp < 1e-9 and da < 1e-6
+
+
+def test_set_speed_is_a_setting_and_rolls_back(run):
+    assert run.s.speed == 0.1                      # slow by default
+    run("set speed 0.5")
+    assert run.s.speed == 0.5
+    e = run.fails("set speed 1.5")
+    assert "more than 0 and at most 1" in str(e) and run.s.speed == 0.5
+    e = run.fails("set speed 0.2; set speed 0")   # one statement each: the first one stays
+    assert run.s.speed == 0.2
+    e = run.fails("macro sp = set speed 0.9; a:↑\nsp")
+    assert run.s.speed == 0.2                     # the failed macro call changed nothing

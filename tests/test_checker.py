@@ -298,6 +298,13 @@ def test_settings():
     assert_clean("set noise 0; set seed 42; set units mm")
 
 
+def test_set_speed_is_a_fraction():
+    for bad in ("0", "-0.5", "1.01", "10"):
+        assert_one(f"set speed {bad}", "set speed takes a fraction of the arm's maximum speed, "
+                   "more than 0 and at most 1", 1, 11)
+    assert_clean("set speed 0.05; set speed 1; set speed .3")
+
+
 def test_edit_is_for_the_interactive_interpreter():
     e = assert_one("a:←@handle\nedit a:", "edit works only in the interactive interpreter", 2, 1)
     assert "@handle←" in e.hint

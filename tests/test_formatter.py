@@ -357,3 +357,7 @@ def test_cmd_fmt_errors(tmp_path):
     code, out, err = run_fmt([str(tmp_path / "bin.ptr")])
     assert code == 2 and "not UTF-8" in err and "Traceback" not in err
     assert run_fmt([str(bad)], ascii=True, unicode=True)[0] == 2
+
+
+def test_set_speed():
+    assert_canonical("SET Speed .5\n", "set speed 0.5\n")

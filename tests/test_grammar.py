@@ -334,6 +334,7 @@ def test_set():
     assert stmts("set units inches; set units cm; set units mm; set units m") == tuple(
         A.Set("units", u) for u in ("inches", "cm", "mm", "m"))
     assert stmts("set noise 0.01; set seed 7") == (A.Set("noise", num(0.01)), A.Set("seed", num(7)))
+    assert stmts("SET SPEED 0.25") == (A.Set("speed", num(0.25)),)
 
 
 def test_hand_and_scene():
