@@ -165,14 +165,21 @@ def test_stop_from_another_thread(arm, sim):
     q_to = np.array(START_Q) + [0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     plan = arm.plan_to_joints(q_to)
     assert plan.duration > 2.0
-    timer = threading.Timer(0.6, arm.stop)
-    timer.start()
+
+    def press_stop():       # once the robot is on its way (the sim's pace varies with load)
+        t_end = time.monotonic() + 30
+        while sim.q[0] - START_Q[0] < 0.05 and time.monotonic() < t_end:
+            time.sleep(0.005)
+        arm.stop()
+
+    presser = threading.Thread(target=press_stop)
+    presser.start()
     with pytest.raises(ArmError) as e:
         arm.execute(plan, confirm=lambda p: True)
-    timer.join()
+    presser.join()
     assert e.value.kind == "stopped"
     q = arm.q
-    assert 0.01 < q[0] - START_Q[0] < 0.5                # part of the way
+    assert 0.05 < q[0] - START_Q[0] < 0.5                # part of the way
     assert np.max(np.abs(q - sim.q)) < 1e-4             # ARM is where the robot is
     assert _still(sim, sim.q)
 

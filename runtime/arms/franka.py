@@ -46,11 +46,11 @@ START_TOLERANCE = 2e-3
 #: After a motion the joints may stop this far short of its target (rad) before it is an error
 #: (franky-sim stops joint 7 about 1.7e-3 rad short; a real FR3 tracks to about 1e-4).
 REACH_TOLERANCE = 1e-2
-#: A motion is over when the joints move less than SETTLE_STEP rad in SETTLE_WINDOW s (at most
-#: SETTLE_MAX s after the controller says it has finished).
+#: A motion is over when the joints move less than SETTLE_STEP rad in each of three SETTLE_WINDOW
+#: s in a row (at most SETTLE_MAX s after the controller says it has finished).
 SETTLE_STEP = 2e-5
 SETTLE_WINDOW = 0.02
-SETTLE_MAX = 1.5
+SETTLE_MAX = 3.0
 #: How often a blocking motion looks for Ctrl-C (s).
 POLL = 0.02
 
@@ -198,14 +198,15 @@ class FrankaArm(Manipulator):
         return q.copy()
 
     def _settled(self) -> np.ndarray:
-        """The joints, once they have stopped moving (or after SETTLE_MAX s)."""
+        """The joints, once they have stopped moving: still (to SETTLE_STEP) over three
+        windows of SETTLE_WINDOW s in a row, or after SETTLE_MAX s."""
         t_end = time.monotonic() + SETTLE_MAX
         q = self._read()
-        while time.monotonic() < t_end:
+        still = 0
+        while time.monotonic() < t_end and still < 3:
             time.sleep(SETTLE_WINDOW)
             q2 = self._read()
-            if np.max(np.abs(q2 - q)) < SETTLE_STEP:
-                return q2
+            still = still + 1 if np.max(np.abs(q2 - q)) < SETTLE_STEP else 0
             q = q2
         return q
 
