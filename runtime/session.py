@@ -10,6 +10,12 @@ statement, and the error (with its position and macro call sites) is raised.
 The arm cannot be put back (it moved physically); ARM always shows where it
 really is.
 
+The session talks to its arm only through :class:`~pointing.runtime.arms.base.Manipulator`
+(never asking which arm it has): computer-made motions go through ``move_to_pose`` with the
+session's ``confirm`` callback, the simulated person's queued actions through ``touch_q`` and
+``person_moves_to``, and ``free`` with nothing queued through ``hand_guide`` (waiting on the
+``jog_hook`` that the interpreter supplies).
+
 Lengths in the tree and on the stacks are in the session's unit
 (``set units``, default inches); the arm works in metres.
 """
@@ -33,6 +39,7 @@ from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
                                   construct, type_name, unary)
+from pointing.runtime.arms.base import ArmError, Confirm
 
 UNIT_METRES = model_io.UNIT_METRES
 CURSOR_DEPTH = 4
@@ -85,13 +92,13 @@ class Session:
         self.base_dir = base_dir
         self.view_url: str | None = None
         if arm == "default":
-            from pointing.runtime.arm import Workcell  # Drake is imported only here
+            from pointing.runtime.arms.sim import SimulatedArm  # Drake is imported only here
             meshcat = None
             if view:  # the 3-D view: Drake's Meshcat, served on localhost
                 from pydrake.geometry import Meshcat
                 meshcat = Meshcat()
                 self.view_url = meshcat.web_url()
-            arm = Workcell(scene, meshcat=meshcat)
+            arm = SimulatedArm(scene, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
                 base = arm.base_pose[:3, 3]
@@ -109,9 +116,14 @@ class Session:
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
         self.dirty = False           # changes since the last save/al
+        # What free/joy wait on when nothing is queued (the interpreter's jog mode, or "press
+        # Enter when the arm is there"): called inside the arm's hand_guide.
         self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
+        # Asked before a computer-made motion of a live arm starts (None: refuse them).
+        self.confirm: Confirm | None = None
         self.edit_hook: Callable[["Session", A.Edit], None] | None = None
         self.after_motion: Callable[[], None] | None = None
+        self._tell_arm_units()
         self.world = initial_world(self._fiducial_xf(), self._arm_xf(), self._pointer_xf())
         w = self.world
         self.node_arm = w.find(["ARM"], w.root)
@@ -127,6 +139,12 @@ class Session:
     def metres(self) -> float:
         """Metres per session length unit."""
         return UNIT_METRES[self.units]
+
+    def _tell_arm_units(self) -> None:
+        """The arm's messages speak the session's length unit; its motions go at ``speed``."""
+        if self.has_arm:
+            self.arm.set_units(self.units, self.metres)
+            self.arm.set_speed(self.speed)
 
     def _to_trans(self, M) -> Trans:
         """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
@@ -235,6 +253,7 @@ class Session:
         self.speed = s.speed
         self.rng.bit_generator.state = s.rng_state
         self.queue, self.dirty = s.queue, s.dirty
+        self._tell_arm_units()
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
@@ -541,7 +560,14 @@ class Session:
             else:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
-        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm)))
+        try:
+            self.arm.move_to_pose(self._to_matrix(target_arm), confirm=self.confirm)
+        except ArmError as e:
+            hint = None
+            if e.kind == "refused" and self.confirm is None:
+                hint = ("a script moves a live robot only when it is run with ptr run "
+                        "--allow-motion (each motion is still announced)")
+            raise PtrRuntimeError(str(e), hint=hint) from None
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -551,18 +577,22 @@ class Session:
         """Call the arm; its ArmError (a plain message) becomes a PtrRuntimeError."""
         try:
             return fn()
-        except Exception as e:
-            if type(e).__name__ == "ArmError":
-                raise PtrRuntimeError(str(e)) from None
-            raise
+        except ArmError as e:
+            raise PtrRuntimeError(str(e)) from None
 
     def _x_Free(self, st) -> None:
         if not self.queue:
-            if self.interactive and self.jog_hook is not None:
-                self.jog_hook(self, st)
+            hook = self.jog_hook
+            # The interpreter's jog mode, or (a live arm, in a script too) "Enter when it is there".
+            if hook is not None and (self.interactive or not self.arm.simulated_operator):
+                self._arm_call(lambda: self.arm.hand_guide(lambda: hook(self, st)))
                 self.sync_arm()
                 return
             word = type(st).__name__.lower()
+            if self.has_arm and not self.arm.simulated_operator:
+                raise PtrRuntimeError(f"{word}: nobody is here to say when {self.arm.name} is "
+                                      "where it should be", hint="run it from a terminal: Enter "
+                                      "there is the memo's 'stop arm'")
             raise PtrRuntimeError(
                 f"{word}: the operator has nothing to do (no hand action is queued)",
                 hint="in a script, say what the person does first: hand touch FRAME, or "
@@ -574,7 +604,7 @@ class Session:
             q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
         else:
             q = action.q
-        self._arm_call(lambda: self.arm.move_to_q(q))
+        self._arm_call(lambda: self.arm.person_moves_to(q))
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -582,6 +612,10 @@ class Session:
     _x_Joy = _x_Free
 
     def _x_HandTouch(self, st: A.HandTouch) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand touch: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         if isinstance(st.frame, A.Param):
             raise PtrRuntimeError(f"${st.frame.name} is a macro parameter, outside a macro")
         self._arm_call(lambda: self.arm.frame_pose(st.frame))   # unknown frames fail now
@@ -602,6 +636,10 @@ class Session:
         return out
 
     def _x_HandJoints(self, st: A.HandJoints) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand joints: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         q = self.joints_si([self._atom(a) for a in st.values])
         lo, hi = self.arm.joint_limits
         lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
@@ -636,6 +674,7 @@ class Session:
             if not (0 < v <= 1):
                 raise PtrRuntimeError(A.SPEED_RANGE, st.value.pos)
             self.speed = v
+            self._tell_arm_units()
         elif st.setting == "noise":
             if v < 0 or not math.isfinite(v):
                 raise PtrRuntimeError("set noise takes a standard deviation ≥ 0", st.value.pos)
@@ -661,6 +700,7 @@ class Session:
             for n, _ in self.world.walk(c):
                 self.world.force_xf(n, n.xf.scaled(f))
         self.units = units
+        self._tell_arm_units()
 
     # -- statements: input/output ----------------------------------------------
     @staticmethod

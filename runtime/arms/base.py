@@ -33,7 +33,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator"]
+__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose"]
 
 
 class ArmError(Exception):
@@ -49,6 +49,40 @@ class ArmError(Exception):
     def __init__(self, message: str, kind: str = "arm"):
         super().__init__(message)
         self.kind = kind
+
+
+def as_vector(value, n: int, what: str) -> np.ndarray:
+    """``value`` as a checked array of ``n`` finite numbers; ArmError("input") otherwise."""
+    try:
+        v = np.array(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ArmError(f"{what} must be {n} numbers, not {value!r}", "input") from exc
+    if v.shape != (n,):
+        raise ArmError(f"{what} must be {n} numbers, got {v.size}", "input")
+    if not np.all(np.isfinite(v)):
+        raise ArmError(f"{what} must be finite numbers, got {v.tolist()}", "input")
+    return v
+
+
+def as_pose(value, what: str = "the target pose") -> np.ndarray:
+    """A checked 4x4 rigid transform (rotation re-orthonormalised if it is off by < 1e-6)."""
+    try:
+        T = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ArmError(f"{what} must be a 4x4 matrix", "input") from exc
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ArmError(f"{what} must be a finite 4x4 homogeneous matrix", "input")
+    if np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > 1e-9:
+        raise ArmError(f"{what} must have bottom row 0 0 0 1", "input")
+    R = T[:3, :3]
+    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+        raise ArmError(f"{what} is not a rigid transform (its rotation is not orthonormal)",
+                       "input")
+    U, _, Vt = np.linalg.svd(R)
+    T = T.copy()
+    T[:3, :3] = U @ Vt
+    T[3] = [0.0, 0.0, 0.0, 1.0]
+    return T
 
 
 @dataclass(frozen=True)
@@ -213,6 +247,12 @@ class Manipulator(abc.ABC):
     def set_units(self, name: str, metres: float) -> None:
         """Lengths in messages are written in this unit from now on (``inches``, 0.0254)."""
         self._unit_name, self._unit_metres = name, float(metres)
+
+    def set_speed(self, fraction: float) -> None:
+        """Computer-made motions from now on move at this fraction (0 < fraction ≤ 1) of the
+        arm's maximum joint speed (``set speed``).  A simulated arm moves at once and only keeps
+        it; a live arm moves that slowly."""
+        self.speed = float(fraction)
 
     def length_text(self, metres: float, digits: int = 4) -> str:
         """A length in the session's unit, for messages: ``"2.5 inches"``."""
