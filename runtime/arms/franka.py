@@ -48,7 +48,7 @@ START_TOLERANCE = 2e-3
 REACH_TOLERANCE = 1e-2
 #: A motion is over when the joints move less than SETTLE_STEP rad in each of three SETTLE_WINDOW
 #: s in a row (at most SETTLE_MAX s after the controller says it has finished).
-SETTLE_STEP = 2e-5
+SETTLE_STEP = 4e-6
 SETTLE_WINDOW = 0.02
 SETTLE_MAX = 3.0
 #: How often a blocking motion looks for Ctrl-C (s).
