@@ -62,9 +62,10 @@ HELP: dict[str, tuple[str, str]] = {
              "pointer tip, or move the joints (degrees, d3 in length units); carried out at the "
              "next free/joy.  hand bend bends the pointer at once."),
     "scene": ("scene — list the scene frames (for hand touch)", "Lists each frame and where it is."),
-    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N",
+    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N / set speed FRACTION",
             "Units convert every location and vector; noise is the pointing noise (one standard "
-            "deviation, length units); seed seeds it."),
+            "deviation, length units); seed seeds it; speed (an extension) is the fraction of the "
+            "arm's maximum speed computer-made motions move at (0 < FRACTION ≤ 1, default 0.1)."),
     "save": ("save FILE / load FILE — the structure at N: to/from a file",
              "save writes the subtree at N: (WORLD for everything); load affixes it independent "
              "under WORLD and pushes N:."),
