@@ -34,8 +34,12 @@ failure, since reading builds a fresh :class:`World`.
 """
 from __future__ import annotations
 
+import contextlib
+import gc
+import itertools
 import json
 import math
+import operator
 import os
 import re
 import tempfile
@@ -44,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from .tree import HOW_BY_NAME, HOW_NAMES, INDEPENDENT, SYSTEM, Node, World
-from .values import Trans
+from .values import Trans, angles_of, typeout_rounded
 
 FORMAT = "pointing-model"
 VERSION = 1
@@ -64,13 +68,78 @@ class ModelFileError(Exception):
 
 
 def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
-    """The file's text, and the names of system subtrees that were left out."""
+    """The file's text, and the names of system subtrees that were left out.
+
+    Each node's line is what ``json.dumps`` writes for ``{"name", "dad", "how", "R", "p",
+    "t"}`` (floats by their shortest repr, as json does; a NaN or an infinity raises
+    ValueError, as json does with allow_nan=False), written out directly: about 5 µs a node
+    instead of 40."""
+    with _no_gc():
+        return _dumps(world, root, units)
+
+
+def _dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
+    lines = []
+    skipped = []
+    index: dict[int, int] = {}
+    enc = json.encoder.encode_basestring      # what json.dumps(..., ensure_ascii=False) uses
+    for node, _depth in world.walk(root):
+        if node is not root:
+            if node.dad.id not in index:  # inside a subtree left out
+                continue
+            if node.flags & SYSTEM:
+                parts = [n.pname for n, _ in world.walk(node) if not n.flags & SYSTEM]
+                if parts:
+                    skipped.append(f"{node.pname} (holding {', '.join(parts[:5])})")
+                continue
+        if node is root:
+            xf = world.abs_loc(node)
+            how, dad = "independent", "null"
+        else:
+            xf, how, dad = node.xf, HOW_NAMES[node.how], index[node.dad.id]
+        index[node.id] = len(lines)
+        r = xf.R.ravel().tolist()
+        p = xf.p.tolist()
+        rs = ", ".join(map(repr, r))
+        ps = ", ".join(map(repr, p))
+        if "n" in rs or "n" in ps:   # 'nan' or 'inf': finite floats are digits, '.', '-', 'e'
+            raise ValueError("Out of range float values are not JSON compliant")
+        t = _t_text(angles_of(r), p)
+        lines.append(f'{{"name": {enc(node.pname)}, "dad": {dad}, "how": "{how}", "R": [{rs}], '
+                     f'"p": [{ps}], "t": "{t}"}}')
+    # one node per line: readable, diffable, and still one JSON document
+    body = ",\n    ".join(lines)
+    head = json.dumps({"format": FORMAT, "version": VERSION, "units": units})[:-1]
+    return f'{head}, "nodes": [\n    {body}\n]}}\n', skipped
+
+
+_ZEROS = re.compile(r"\.?0+(?= |$)")
+_MINUS_ZERO = re.compile(r"(?<= )-0(?= |$)")
+
+
+def _t_text(angles, p) -> str:
+    """``typeout_rounded(angles, p, 6)`` (the "t" field), in one format call where that is the
+    same text: every number 0 or of magnitude in [1e-4, 1e9), no angle that rounds to -180
+    (the angles are as :func:`angles_of` gives them, in (-180, 180])."""
+    nums = (*angles, *p)
+    for x in nums:
+        if not (x == 0.0 or 1e-4 <= abs(x) < 1e9):
+            return typeout_rounded(angles, p, 6)
+    if angles[0] <= -179.9999995 or angles[2] <= -179.9999995:
+        return typeout_rounded(angles, p, 6)
+    text = _ZEROS.sub("", "T %.6f %.6f %.6f %.6f %.6f %.6f" % nums)
+    return _MINUS_ZERO.sub("0", text) if " -0" in text else text
+
+
+def _dumps_json(world: World, root: Node, units: str) -> tuple[str, list[str]]:
+    """The text as json.dumps writes it, node by node (the reference :func:`dumps` is
+    checked against by the tests)."""
     nodes = []
     skipped = []
     index: dict[int, int] = {}
     for node, _depth in world.walk(root):
         if node is not root:
-            if node.dad.id not in index:  # inside a subtree left out
+            if node.dad.id not in index:
                 continue
             if node.flags & SYSTEM:
                 parts = [n.pname for n, _ in world.walk(node) if not n.flags & SYSTEM]
@@ -87,10 +156,8 @@ def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
                       "R": [float(x) for x in xf.R.ravel()],
                       "p": [float(x) for x in xf.p],
                       "t": xf.typeout(digits=6)})
-    doc = {"format": FORMAT, "version": VERSION, "units": units, "nodes": nodes}
-    # one node per line: readable, diffable, and still one JSON document
     lines = ",\n    ".join(json.dumps(n, allow_nan=False, ensure_ascii=False) for n in nodes)
-    head = json.dumps({k: doc[k] for k in ("format", "version", "units")})[:-1]
+    head = json.dumps({"format": FORMAT, "version": VERSION, "units": units})[:-1]
     return f'{head}, "nodes": [\n    {lines}\n]}}\n', skipped
 
 
@@ -127,8 +194,27 @@ def _rotation(path: str, i: int, R) -> np.ndarray:
     return M
 
 
+@contextlib.contextmanager
+def _no_gc():
+    """The collector paused: reading and writing a model make many objects and no garbage
+    cycles, and a collection would walk them all again and again (it doubled the time of
+    reading a 10⁵-node model)."""
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
 def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
     """Read a model: (a fresh World holding it, the structure's root there, its units)."""
+    with _no_gc():
+        return _loads(text, path)
+
+
+def _loads(text: str, path: str) -> tuple[World, Node, str]:
     try:
         doc = json.loads(text, parse_constant=_no_constants)
     except json.JSONDecodeError as e:
@@ -149,6 +235,9 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
     nodes = doc.get("nodes")
     if not isinstance(nodes, list) or not nodes:
         raise ModelFileError(path, '"nodes" must be a non-empty list')
+    fast = _read_fast(nodes)
+    if fast is not None:
+        return fast + (units,)
     world = World()
     made: list[Node] = []
     root: Node | None = None
@@ -182,6 +271,59 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
         made.append(world.add(name, made[dad], HOW_BY_NAME[how], xf))
     assert root is not None
     return world, root, units
+
+
+_FIELDS = operator.itemgetter("name", "how", "dad", "R", "p")
+_NAME_OK = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,199}")
+_EYE_TOL = 1e-6 + 1e-5 * np.eye(3)     # np.allclose(M @ M.T, I, atol=1e-6), entry by entry
+
+
+def _read_fast(nodes: list) -> tuple[World, Node] | None:
+    """The model's world and root, read column by column (about 3 µs a node), or None if any
+    node is not plainly valid: then the node-by-node reader below reads the file and names
+    the first problem.  It accepts only what that reader accepts: names, hows, dads, 9 + 3
+    finite numbers (ints or floats, not bools), rotations to the same tolerance."""
+    try:
+        names, hows, dads, Rs, ps = zip(*map(_FIELDS, nodes))
+    except (KeyError, TypeError, IndexError):
+        return None
+    n = len(names)
+    try:
+        if not (set(map(type, names)) == {str} and all(map(_NAME_OK.fullmatch, names))
+                and set(hows) <= HOW_BY_NAME.keys()
+                and set(map(type, Rs)) == {list} and set(map(len, Rs)) == {9}
+                and set(map(type, ps)) == {list} and set(map(len, ps)) == {3}
+                and dads[0] is None and (n == 1 or set(map(type, dads[1:])) == {int})):
+            return None
+        flat_R = list(itertools.chain.from_iterable(Rs))
+        flat_p = list(itertools.chain.from_iterable(ps))
+        if not set(map(type, flat_R)) | set(map(type, flat_p)) <= {float, int}:
+            return None
+        Ra = np.array(flat_R, dtype=float).reshape(n, 3, 3)
+        pa = np.array(flat_p, dtype=float).reshape(n, 3)
+        d = np.array(dads[1:], dtype=np.int64)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if not (np.isfinite(Ra).all() and np.isfinite(pa).all()):
+        return None
+    if not (np.abs(Ra @ Ra.transpose(0, 2, 1) - np.eye(3)) <= _EYE_TOL).all():
+        return None
+    if (np.linalg.det(Ra) < 0).any():
+        return None
+    if n > 1 and not ((d >= 0) & (d < np.arange(1, n))).all():
+        return None
+    Ra.setflags(write=False)
+    pa.setflags(write=False)
+    xfs = list(map(Trans._trusted, Ra, pa))
+    world = World()
+    if names[0].upper() == "WORLD":
+        root = world.root
+    else:
+        root = world.add(names[0], world.root, INDEPENDENT, xfs[0])
+    made = [root]
+    how_of = HOW_BY_NAME
+    world.add_many(made, zip(names[1:], dads[1:], [how_of[h] for h in hows[1:]], xfs[1:]))
+    return world, root
 
 
 def convert_units(world: World, from_units: str, to_units: str) -> None:

@@ -6,6 +6,14 @@ def fmt_number(x: float, digits: int | None = None) -> str:
     """Shortest decimal text that reads back to ``x`` (``digits``: round first)."""
     x = float(x)
     if digits is not None:
+        if 0 <= digits <= 12 and 1e-4 <= abs(x) < 10.0 ** (15 - digits):
+            # The same text, faster: '%.*f' rounds as round() does (correctly, to the nearest
+            # decimal), and a decimal of at most 15 digits is its own shortest repr.
+            text = "%.*f" % (digits, x)
+            if "." in text:
+                text = text.rstrip("0").rstrip(".")
+            if text not in ("0", "-0") and abs(float(text)) >= 1e-4:
+                return text
         x = round(x, digits)
     if x == 0.0:
         return "0"

@@ -186,6 +186,32 @@ class World:
         self._index_add(node)
         return node
 
+    def add_many(self, made: list[Node], items) -> None:
+        """Add fresh nodes fast, outside any transaction (a model being read): each item is
+        (name, index into ``made`` of its dad, how, xf); every new node is linked as the
+        youngest son of its dad, as :meth:`add` does, and appended to ``made``."""
+        assert self.log is None, "add_many is for building a fresh world"
+        by_name = self.by_name
+        nid = self._next_id
+        append = made.append
+        for name, d, how, xf in items:
+            node = Node(name.upper(), nid, how, xf)
+            nid += 1
+            dad = made[d]
+            old = dad.son
+            node.dad = dad
+            node.ebro = old
+            if old is not None:
+                old.ybro = node
+            dad.son = node
+            bucket = by_name.get(node.pname)
+            if bucket is None:
+                by_name[node.pname] = {node.id: node}
+            else:
+                bucket[node.id] = node
+            append(node)
+        self._next_id = nid
+
     # -- queries --------------------------------------------------------------
     def abs_loc(self, node: Node) -> Trans:
         """The memo's algorithm: compose XF up to the first independent node."""

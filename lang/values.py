@@ -170,6 +170,156 @@ class Trans:
     def __setattr__(self, *_):
         raise AttributeError("values are immutable")
 
+    @classmethod
+    def _trusted(cls, R: np.ndarray, p: np.ndarray) -> "Trans":
+        """A trans of arrays that are already float, shaped (3, 3) and (3,), and read-only
+        (views of a bigger read-only array will do): no copies (a model being read)."""
+        t = object.__new__(cls)
+        object.__setattr__(t, "R", R)
+        object.__setattr__(t, "p", p)
+        return t
+
+    # -- constructors ---------------------------------------------------------
+    @classmethod
+    def identity(cls) -> "Trans":
+        return IDENTITY
+
+    @classmethod
+    def from_angles(cls, w, theta, phi, x=0.0, y=0.0, z=0.0) -> "Trans":
+        R = rot_z(w) @ rot_y(theta) @ rot_z(phi)
+        return cls(R, (x, y, z))
+
+    @classmethod
+    def from_matrix(cls, M) -> "Trans":
+        M = np.asarray(M, dtype=float)
+        return cls(M[:3, :3], M[:3, 3])
+
+    @classmethod
+    def translation(cls, x, y=None, z=None) -> "Trans":
+        v = np.array(x, dtype=float).reshape(3) if y is None else np.array([x, y, z], float)
+        return cls(np.eye(3), v)
+
+    # -- algebra --------------------------------------------------------------
+    def __mul__(self, other):
+        if isinstance(other, Trans):
+            return Trans(self.R @ other.R, self.R @ other.p + self.p)
+        if isinstance(other, Vector):
+            return Vector(self.R @ other.v + self.p)
+        return NotImplemented
+
+    def inverse(self) -> "Trans":
+        Rt = self.R.T
+        return Trans(Rt, -(Rt @ self.p))
+
+    def rpart(self) -> "Trans":
+        return Trans(self.R, None)
+
+    def dpart(self) -> Vector:
+        return Vector(self.p)
+
+    def matrix(self) -> np.ndarray:
+        M = np.eye(4)
+        M[:3, :3] = self.R
+        M[:3, 3] = self.p
+        return M
+
+    def scaled(self, factor: float) -> "Trans":
+        """The same rotation, the displacement times ``factor`` (a change of length unit)."""
+        return Trans(self.R, self.p * factor)
+
+    # -- typeout --------------------------------------------------------------
+    def angles(self) -> tuple[float, float, float]:
+        """(w, θ, φ) in degrees, canonical: θ in [0,180]; at θ = 0 or 180, w = 0 and φ
+        carries the turn about z (the memo types the rpart of ``t 0 180 30 1 3 5`` as
+        ``T 0 180 30 0 0 0``)."""
+        return angles_of(self.R.ravel().tolist())
+
+    def typeout(self, digits: int | None = None) -> str:
+        return fmt_number(self.value, digits)
+
+    def __str__(self):
+        return self.typeout()
+
+    def __repr__(self):
+        return f"Scalar({self.value!r})"
+
+
+class Vector:
+    """A 3-vector (length in the session's unit)."""
+
+    __slots__ = ("v",)
+    kind = "vector"
+
+    def __init__(self, x, y=None, z=None):
+        if y is None:
+            arr = np.array(x, dtype=float).reshape(3)
+        else:
+            arr = np.array([x, y, z], dtype=float)
+        arr.setflags(write=False)
+        object.__setattr__(self, "v", arr)
+
+    def __setattr__(self, *_):
+        raise AttributeError("values are immutable")
+
+    @property
+    def x(self) -> float:
+        return float(self.v[0])
+
+    @property
+    def y(self) -> float:
+        return float(self.v[1])
+
+    @property
+    def z(self) -> float:
+        return float(self.v[2])
+
+    def __eq__(self, other):
+        return isinstance(other, Vector) and bool(np.array_equal(self.v, other.v))
+
+    def __hash__(self):
+        return hash(("V",) + tuple(self.v.tolist()))
+
+    def typeout(self, digits: int | None = None) -> str:
+        return "V " + " ".join(fmt_number(c, digits) for c in self.v)
+
+    def __str__(self):
+        return self.typeout()
+
+    def __repr__(self):
+        return f"Vector({self.x!r}, {self.y!r}, {self.z!r})"
+
+
+class Trans:
+    """A rigid transformation: a rotation matrix and a displacement.
+
+    ``Trans.from_angles(w, θ, φ, x, y, z)`` builds the memo's ``T`` literal;
+    ``t * u`` composes, ``t * v`` (a Vector) transforms a point,
+    ``t.inverse()`` inverts.
+    """
+
+    __slots__ = ("R", "p")
+    kind = "trans"
+
+    def __init__(self, R=None, p=None):
+        Rm = np.eye(3) if R is None else np.array(R, dtype=float).reshape(3, 3)
+        pv = np.zeros(3) if p is None else np.array(p, dtype=float).reshape(3)
+        Rm.setflags(write=False)
+        pv.setflags(write=False)
+        object.__setattr__(self, "R", Rm)
+        object.__setattr__(self, "p", pv)
+
+    def __setattr__(self, *_):
+        raise AttributeError("values are immutable")
+
+    @classmethod
+    def _trusted(cls, R: np.ndarray, p: np.ndarray) -> "Trans":
+        """A trans of arrays that are already float, shaped (3, 3) and (3,), and read-only
+        (views of a bigger read-only array will do): no copies (a model being read)."""
+        t = object.__new__(cls)
+        object.__setattr__(t, "R", R)
+        object.__setattr__(t, "p", p)
+        return t
+
     # -- constructors ---------------------------------------------------------
     @classmethod
     def identity(cls) -> "Trans":
@@ -252,7 +402,7 @@ class Trans:
                     w, th, ph = cand
                     break
         else:
-            w, th, ph = round(w, digits), round(th, digits), round(ph, digits)
+            return typeout_rounded((w, th, ph), self.p.tolist(), digits)
         w, ph = _canon_angle(w), _canon_angle(ph)
         nums = (w, th, ph, *self.p)
         return "T " + " ".join(fmt_number(c, digits) for c in nums)
@@ -272,6 +422,31 @@ class Trans:
 
     def isclose(self, other: "Trans", pos_tol: float = 1e-9, ang_tol_deg: float = 1e-7) -> bool:
         return distance(self, other)[0] <= pos_tol and distance(self, other)[1] <= ang_tol_deg
+
+
+def angles_of(r) -> tuple[float, float, float]:
+    """:meth:`Trans.angles` of a rotation given as its 9 entries, row by row (floats)."""
+    s = math.hypot(r[2], r[5])
+    theta = math.degrees(math.atan2(s, r[8]))
+    if s < 1e-12:
+        w = 0.0
+        if r[8] > 0:  # θ = 0: R = Rz(φ)
+            theta = 0.0
+            phi = math.degrees(math.atan2(r[3], r[0]))
+        else:  # θ = 180: R = Ry(180) Rz(φ) = [[-cφ, sφ, 0], [sφ, cφ, 0], [0, 0, -1]]
+            theta = 180.0
+            phi = math.degrees(math.atan2(r[3], r[4]))
+    else:
+        w = math.degrees(math.atan2(r[5], r[2]))
+        phi = math.degrees(math.atan2(r[7], -r[6]))
+    return _canon_angle(w), theta + 0.0, _canon_angle(phi)
+
+
+def typeout_rounded(angles, p, digits: int) -> str:
+    """``Trans.typeout(digits)`` from (w, θ, φ) (as :func:`angles_of` gives them) and p."""
+    w, th, ph = (round(a, digits) for a in angles)
+    return "T " + " ".join(fmt_number(c, digits)
+                           for c in (_canon_angle(w), th, _canon_angle(ph), *p))
 
 
 def distance(a: Trans, b: Trans) -> tuple[float, float]:
