@@ -46,7 +46,7 @@ from .errors import PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .numbers import fmt_number
 
-__all__ = ["MacroTable", "Expander", "builtin_table", "library_folder"]
+__all__ = ["MacroTable", "Expander", "builtin_table", "library_folder", "find_library"]
 
 LIBRARY_PACKAGE = "pointing.lang.library"
 MAX_DEPTH = 100            # macros calling macros, this deep at most
@@ -488,3 +488,10 @@ class Expander:
 
 def _article(what: str) -> str:
     return ("an " if what[:1] in "aeiou" else "a ") + what
+
+
+def find_library(rel: str, base_dir: Path | None, search_path: Sequence[Path] = ()):
+    """Where ``use rel`` finds its library (a Path, or a Traversable of the built-in
+    library), searched as the expander searches; None if nowhere."""
+    _, found = Expander(MacroTable(), search_path)._candidates(rel, base_dir)
+    return found[0][2] if found else None

@@ -22,6 +22,7 @@ plain parse.
 """
 from __future__ import annotations
 
+import bisect
 import re
 from dataclasses import dataclass
 
@@ -29,7 +30,7 @@ from . import ast as A
 from .errors import PtrSyntaxError, Source
 from .parser import parse
 
-__all__ = ["Recovered", "Span", "parse_all", "statements"]
+__all__ = ["LineIndex", "Recovered", "Span", "parse_all", "statements"]
 
 MAX_ERRORS = 200  # past this many syntax errors the rest of a text is one error's worth
 
@@ -129,7 +130,9 @@ def _trim_end(text: str, start: int, end: int) -> int:
 
 
 # -- parsing ----------------------------------------------------------------------
-class _Lines:
+class LineIndex:
+    """Offsets ↔ (line, column), both 1-based, as the lexer counts (only \\n ends a line)."""
+
     def __init__(self, text: str):
         self.starts = [0]
         for m in re.finditer("\n", text):
@@ -141,21 +144,21 @@ class _Lines:
             return 0
         if line > len(self.starts):
             return self.n
-        return min(self.starts[line - 1] + max(col - 1, 0), self.n)
+        end = self.starts[line] - 1 if line < len(self.starts) else self.n  # the line's \n
+        return min(self.starts[line - 1] + max(col - 1, 0), end)
 
     def line_col(self, off: int) -> tuple[int, int]:
-        import bisect
         i = bisect.bisect_right(self.starts, off) - 1
         return i + 1, off - self.starts[i] + 1
 
 
-def _padding(lines: _Lines, off: int) -> str:
+def _padding(lines: LineIndex, off: int) -> str:
     """Blank text with the same line and column at its end as ``off`` has."""
     line, col = lines.line_col(off)
     return "\n" * (line - 1) + " " * (col - 1)
 
 
-def _parse_piece(text: str, name: str, lines: _Lines, start: int, end: int):
+def _parse_piece(text: str, name: str, lines: LineIndex, start: int, end: int):
     """Parse ``text[start:end]`` as if in place; returns the Program (raises PtrSyntaxError)."""
     return parse(_padding(lines, start) + text[start:end], name)
 
@@ -172,7 +175,7 @@ def parse_all(text: str, name: str = "<input>") -> Recovered:
         return Recovered(parse(text, name), [])
     except PtrSyntaxError as first:
         err = first
-    lines = _Lines(text)
+    lines = LineIndex(text)
     spans = statements(text)
     source = Source(name, text)
     statements_out: list = []

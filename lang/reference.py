@@ -4,11 +4,11 @@ explains PTR (the REPL's ``help``, the language server's hover, ``ptr doc``).
 ``HELP`` maps a topic to (the one line shown in lists and on hover, more text
 for ``help TOPIC``); ``HELP_ALIASES`` maps the other words and spellings onto
 their topic; ``OPERATORS`` gives each operator of the arithmetic section its
-own line.  :func:`describe` is the one line for any word or symbol.
+own line, ``REGISTERS`` each cursor and stack.  :func:`describe` is the one line for any word or symbol.
 """
 from __future__ import annotations
 
-__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "describe", "topic_of"]
+__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "REGISTERS", "describe", "topic_of"]
 
 # topic → (one line for the list, more for 'help TOPIC'); aliases map onto topics.
 HELP: dict[str, tuple[str, str]] = {
@@ -131,6 +131,20 @@ OPERATORS: dict[str, str] = {
     "dmove": HELP["amove"][0],
 }
 _OP_SPELLINGS = {"--": "neg"}
+
+# Each register on its own (the cursor topic's text, one register a line).
+REGISTERS: dict[str, str] = {
+    "N": "N: — a cursor: the node worked on",
+    "D": "D: — a cursor: the dad, to which rigid / nonrigid / independent affix N:",
+    "P": "P: — a cursor: the root under which names are looked up",
+    "R": "R: — a cursor: the reference frame of the motions (amove, dmove)",
+    "M": "M: — a cursor: the frame that moves (ARM at the start)",
+    "T": "T: — a cursor: the top of the tree in the display",
+    "K": "K: — the killed structures: kill pushes one, k:↑ brings the last one back",
+    "A": "A: — a stack of values (100 deep)",
+    "B": "B: — a stack of values (100 deep)",
+    "O": "O: — the oops stack: the last 10 values popped off A: and B:",
+}
 
 
 def topic_of(word: str) -> str | None:

@@ -5,6 +5,8 @@
     ptr check FILE…           parse, expand and check scripts (no Drake)
     ptr fmt FILE…             print scripts in canonical form (no Drake)
     ptr al MODEL              compile a saved model (.json) or AL file to AL (no Drake)
+    ptr lsp                   the language server for editors, over stdio (no Drake)
+    ptr doc LIB.ptr…          a Markdown reference of libraries' macros (no Drake)
 
 Drake is imported only by the commands that need the arm (run, repl).
 """
@@ -65,6 +67,20 @@ def _parser() -> argparse.ArgumentParser:
                    help="length unit of the output (default: the model's)")
     a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
 
+    ls = sub.add_parser("lsp", help="the language server for editors (stdio)",
+                        description="A Language Server Protocol server for .ptr files on "
+                                    "standard input and output: diagnostics, completion, hover, "
+                                    "definitions, references, symbols, formatting. Needs the "
+                                    "extra pointing[lsp] (pygls). See docs/editors.md.")
+    ls.add_argument("--stdio", action="store_true", help="talk over stdio (the default; "
+                                                         "accepted because editors pass it)")
+
+    d = sub.add_parser("doc", help="a Markdown reference of libraries' macros",
+                       description="Write a Markdown reference of the macros of each library: "
+                                   "signature, leading comment, where defined, what it calls.")
+    d.add_argument("files", nargs="+", metavar="LIB.ptr")
+    d.add_argument("-o", "--output", metavar="OUT.md", help="write here instead of standard output")
+
     i = sub.add_parser("repl", help="the interactive interpreter (the default)")
     i.add_argument("--resume", metavar="JOURNAL", help="replay a journal, then carry on")
     i.add_argument("--journal", metavar="FILE", help="where to write the journal")
@@ -88,6 +104,11 @@ def main(argv: list[str] | None = None) -> int:
                            stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "al":
             return _cmd_al(args)
+        if cmd == "lsp":
+            return _cmd_lsp()
+        if cmd == "doc":
+            from pointing.lang.libdoc import cmd_doc
+            return cmd_doc(args.files, output=args.output, stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "run":
             return _cmd_run(args)
         if cmd == "repl" or cmd is None:
@@ -99,6 +120,15 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return 0
     return 2
+
+
+def _cmd_lsp() -> int:
+    try:
+        from pointing.runtime.lsp import main as lsp_main
+    except ImportError as e:  # pygls missing: the message names the extra pointing[lsp]
+        print(f"ptr lsp: error: {e}", file=sys.stderr)
+        return 2
+    return lsp_main()
 
 
 def _cmd_al(args) -> int:
