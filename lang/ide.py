@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import bisect
 import os
+import re
 import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -321,6 +322,11 @@ def _macro_sites(f: _File) -> list[MacroSite]:
         doc = _leading_doc(st.pos.line, by_end, line_macros)
         if not st.block:
             line_macros[st.pos.line] = doc
+        if not doc and sites:    # "x c, y c, z c: …" over x speaks for y and z too
+            prev = next((m for m in reversed(sites) if m.doc), None)
+            head = prev.doc.split("\n")[0].split(":")[0] if prev is not None else ""
+            if re.search(rf"(?<![\w$]){re.escape(st.name.lower())}(?![\w])", head.lower()):
+                doc = prev.doc
         sites.append(MacroSite(st.name, st.params, f.name,
                                _range(f.lines, name_tok.start, name_tok.end),
                                _range(f.lines, off, _trim(f.text, off, end)), doc, f.builtin, off,
@@ -440,7 +446,7 @@ class _Context:
     path: bool             # the cursor is where a file name goes
 
 
-_WORDISH = ("name", "keyword", "literal", "macro", "param", "op", "register", "frame")
+_WORDISH = ("name", "keyword", "literal", "macro", "param", "op", "frame")
 
 
 def _context(an: Analysis, off: int) -> _Context:

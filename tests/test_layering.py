@@ -4,7 +4,7 @@ import sys
 
 LANG_MODULES = ["ast", "parser", "formatter", "macros", "checker", "tools", "values", "tree",
                 "al", "al_reader", "model_io", "registers", "errors", "numbers", "typetable",
-                "recover", "lexicon", "lexer"]
+                "recover", "lexicon", "lexer", "reference", "ide", "libdoc"]
 
 
 def test_lang_imports_neither_drake_nor_the_runtime():
