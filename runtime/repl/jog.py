@@ -57,7 +57,7 @@ class CancellableArm:
 
     Every motion method checks the cancel flag first; everything else passes through."""
 
-    MOTIONS = ("move_to_pose", "move_to_q", "move_to_joints", "person_moves_to", "execute")
+    MOTIONS = ("move_to_pose", "move_to_joints", "person_moves_to", "execute")
 
     def __init__(self, arm, cancel: threading.Event):
         self._arm = arm
@@ -76,19 +76,12 @@ class CancellableArm:
 
 def joint_kinds(arm) -> tuple[str, ...]:
     """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
-    kinds = getattr(arm, "joint_kinds", None)
-    if kinds:
-        return tuple(kinds)
-    n = len(arm.q)
-    return tuple("prismatic" if i == 2 and n == 6 else "revolute" for i in range(n))
+    return tuple(arm.joint_kinds)
 
 
-def _move_joints(arm, q) -> None:
-    """A joint motion, by whichever name this arm gives it."""
-    if hasattr(arm, "move_to_joints"):
-        arm.move_to_joints(q)
-    else:
-        arm.move_to_q(q)
+def _move_joints(session, q) -> None:
+    """A computer-made joint motion (confirmed by the session's callback on a live arm)."""
+    session.arm.move_to_joints(q, confirm=session.confirm)
 
 
 class Jogger:
@@ -198,7 +191,7 @@ class Jogger:
             rot = (rot_x, rot_y, rot_z)[axis](sign * angle)
             target_m = Trans(axes @ rot @ axes.T @ abs_m.R, abs_m.p)
         target_arm = target_m * rel.inverse()
-        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm)))
+        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm), confirm=s.confirm))
 
     def joint_step(self, i: int, sign: int) -> None:
         """Move joint ``i`` by one step (the angle step, or the length step if prismatic)."""
@@ -213,7 +206,7 @@ class Jogger:
             q[i] += sign * length * s.metres
         else:
             q[i] += np.radians(sign * angle)
-        self._motion(lambda: _move_joints(s.arm, q))
+        self._motion(lambda: _move_joints(s, q))
 
     def _motion(self, fn) -> None:
         j = self.active
@@ -246,7 +239,7 @@ class Jogger:
             return
         s = self.core.session
         try:
-            _move_joints(s.arm, j.q_start)
+            _move_joints(s, j.q_start)
         except Exception as e:  # pragma: no cover - the start was a valid place
             self._note(f"the arm could not go back: {e}")
         s.sync_arm()
