@@ -75,6 +75,7 @@ class _Snapshot:
     units: str
     noise_m: float
     seed: int
+    speed: float
     queue: list
     dirty: bool
 
@@ -110,6 +111,7 @@ class Session:
         self.units = "inches"
         self.noise_m = 0.0
         self.seed = 0
+        self.speed = A.SPEED_DEFAULT   # set speed: computer-made motions, a fraction of the maximum
         self._rng = np.random.default_rng(0)
         self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
         self._in_statement = False
@@ -143,9 +145,10 @@ class Session:
         return UNIT_METRES[self.units]
 
     def _tell_arm_units(self) -> None:
-        """The arm's messages speak the session's length unit."""
+        """The arm's messages speak the session's length unit; its motions go at ``speed``."""
         if self.has_arm:
             self.arm.set_units(self.units, self.metres)
+            self.arm.set_speed(self.speed)
 
     def _to_trans(self, M) -> Trans:
         """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
@@ -262,12 +265,13 @@ class Session:
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
                          {k: list(v) for k, v in self.stacks.items()},
-                         self.defaults, self.units, self.noise_m, self.seed,
+                         self.defaults, self.units, self.noise_m, self.seed, self.speed,
                          list(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         self.cursors, self.stacks = s.cursors, s.stacks
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
+        self.speed = s.speed
         if self._rng_saved is not None:
             self._rng, state = self._rng_saved
             self._rng.bit_generator.state = state
@@ -583,8 +587,14 @@ class Session:
             else:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
-        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm),
-                                                     confirm=self.confirm))
+        try:
+            self.arm.move_to_pose(self._to_matrix(target_arm), confirm=self.confirm)
+        except ArmError as e:
+            hint = None
+            if e.kind == "refused" and self.confirm is None:
+                hint = ("a script moves a live robot only when it is run with ptr run "
+                        "--allow-motion (each motion is still announced)")
+            raise PtrRuntimeError(str(e), hint=hint) from None
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -599,12 +609,17 @@ class Session:
 
     def _x_Free(self, st) -> None:
         if not self.queue:
-            if self.interactive and self.jog_hook is not None:
-                hook = self.jog_hook
+            hook = self.jog_hook
+            # The interpreter's jog mode, or (a live arm, in a script too) "Enter when it is there".
+            if hook is not None and (self.interactive or not self.arm.simulated_operator):
                 self._arm_call(lambda: self.arm.hand_guide(lambda: hook(self, st)))
                 self.sync_arm()
                 return
             word = type(st).__name__.lower()
+            if self.has_arm and not self.arm.simulated_operator:
+                raise PtrRuntimeError(f"{word}: nobody is here to say when {self.arm.name} is "
+                                      "where it should be", hint="run it from a terminal: Enter "
+                                      "there is the memo's 'stop arm'")
             raise PtrRuntimeError(
                 f"{word}: the operator has nothing to do (no hand action is queued)",
                 hint="in a script, say what the person does first: hand touch FRAME, or "
@@ -624,6 +639,10 @@ class Session:
     _x_Joy = _x_Free
 
     def _x_HandTouch(self, st: A.HandTouch) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand touch: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         if isinstance(st.frame, A.Param):
             raise PtrRuntimeError(f"${st.frame.name} is a macro parameter, outside a macro")
         self._arm_call(lambda: self.arm.frame_pose(st.frame))   # unknown frames fail now
@@ -644,6 +663,10 @@ class Session:
         return out
 
     def _x_HandJoints(self, st: A.HandJoints) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand joints: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         q = self.joints_si([self._atom(a) for a in st.values])
         lo, hi = self.arm.joint_limits
         lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
@@ -674,7 +697,12 @@ class Session:
             self.set_units(st.value)
             return
         v = self._atom(st.value)
-        if st.setting == "noise":
+        if st.setting == "speed":
+            if not (0 < v <= 1):
+                raise PtrRuntimeError(A.SPEED_RANGE, st.value.pos)
+            self.speed = v
+            self._tell_arm_units()
+        elif st.setting == "noise":
             if v < 0 or not math.isfinite(v):
                 raise PtrRuntimeError("set noise takes a standard deviation ≥ 0", st.value.pos)
             self.noise_m = v * self.metres
@@ -765,6 +793,21 @@ class Session:
         except OSError as e:
             raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
         self.out(f"wrote AL declarations for {self.world.path(self.cursor('N'))} to {st.path}")
+
+    def _x_Export(self, st: A.Export) -> None:
+        """``export FORMAT [file]`` (an extension): the structure at N: in another format."""
+        from pointing.lang import exports
+        root = self.cursor("N")
+        if st.path is None:
+            self.out(exports.export_text(self.world, root, st.format, self.units).rstrip("\n"))
+            return
+        try:
+            count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
+        except OSError as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        d = exports.dialect(st.format)
+        self.out(f"wrote {d.description} for {self.world.path(root)} ({count} frame"
+                 f"{'s' if count != 1 else ''}, metres) to {st.path}")
 
     def _x_Edit(self, st: A.Edit) -> None:
         if not self.interactive or self.edit_hook is None:

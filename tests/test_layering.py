@@ -4,7 +4,9 @@ import sys
 
 LANG_MODULES = ["ast", "parser", "formatter", "macros", "checker", "tools", "values", "tree",
                 "al", "al_reader", "model_io", "registers", "errors", "numbers", "typetable",
-                "recover", "lexicon", "lexer", "reference", "ide", "libdoc"]
+                "recover", "lexicon", "lexer", "reference", "ide", "libdoc",
+                "exports", "exports.frames", "exports.sdf", "exports.urdf", "exports.directives",
+                "exports.tf"]
 
 
 def test_lang_imports_neither_drake_nor_the_runtime():
