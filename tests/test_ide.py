@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 
 from pointing.lang import ide
 from pointing.lang.checker import check_text
+from pointing.lang.parser import SETTINGS
 from pointing.lang.reference import HELP, describe
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -73,7 +74,7 @@ def test_completion_after_a_register_an_arrow_and_in_commands():
     values = labels(an, 4, 4)
     assert "bracket" in values and "world" in values and "v" in values and "a:" in values
     assert labels(an, 5, 6) == ["touch", "joints", "bend"]
-    assert labels(an, 6, 5) == ["units", "noise", "seed"]
+    assert labels(an, 6, 5) == list(SETTINGS) and {"units", "noise", "seed"} <= set(SETTINGS)
     assert labels(an, 7, 11) == ["inches", "cm", "mm", "m"]
 
 
