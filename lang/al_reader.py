@@ -456,8 +456,39 @@ class _Evaluator:
         return arr if v.dim == "length" else arr * self.file_factor
 
     def eval(self, e):
-        m = getattr(self, "_" + type(e).__name__)
-        return m(e)
+        """The value of a constant expression.  Iterative (an explicit stack, operands
+        left to right), so a long or deeply nested expression cannot reach Python's
+        recursion limit; every value made is checked finite where it is made."""
+        todo = [(e, False)]
+        vals: list = []
+        while todo:
+            node, ready = todo.pop()
+            t = type(node)
+            if t is Num:
+                vals.append(self._Num(node))
+                continue
+            if t is Str or t is Ref:
+                vals.append(self._Str(node) if t is Str else self._Ref(node))
+                continue
+            kids = (node.arg,) if t is Unary else (node.left, node.right) if t is BinOp else node.args
+            if not ready:
+                todo.append((node, True))
+                todo.extend((k, False) for k in reversed(kids))
+                continue
+            n = len(kids)
+            args = vals[len(vals) - n:]
+            del vals[len(vals) - n:]
+            if t is Unary:
+                v = self._Unary(node, args[0])
+            elif t is BinOp:
+                v = self._BinOp(node, args[0], args[1])
+            else:
+                v = self._Call(node, args)
+            if not _finite(v):
+                raise self.err("this value is too large (it overflows)", node.at,
+                               "lengths and angles must stay below about 1.8e308")
+            vals.append(v)
+        return vals[0]
 
     def _Num(self, e: Num):
         if not math.isfinite(e.value):
@@ -490,8 +521,7 @@ class _Evaluator:
                        "it reads numbers, units (DEG, INCHES, CM, MM), VECTOR, ROT, FRAME, TRANS, "
                        "NILROT, NILVEC, NILTRANS, XHAT/X, YHAT/Y, ZHAT/Z")
 
-    def _Unary(self, e: Unary):
-        v = self.eval(e.arg)
+    def _Unary(self, e: Unary, v):
         if e.op == "+":
             return v
         if isinstance(v, _N):
@@ -500,8 +530,7 @@ class _Evaluator:
             return _V(tuple(-c for c in v.v), v.dim)
         raise self.err(f"unary minus needs a number or a vector, got {_what(v)}", e.at)
 
-    def _Call(self, e: Call):
-        args = [self.eval(a) for a in e.args]
+    def _Call(self, e: Call, args: list):
         fn = e.fn
         if fn == "VECTOR":
             if len(args) != 3 or not all(isinstance(a, _N) for a in args):
@@ -531,8 +560,7 @@ class _Evaluator:
         raise self.err(f"the AL reader does not know the function {fn}", e.at,
                        "it knows VECTOR, ROT, FRAME, TRANS and INV")
 
-    def _BinOp(self, e: BinOp):
-        a, b = self.eval(e.left), self.eval(e.right)
+    def _BinOp(self, e: BinOp, a, b):
         op = e.op
         if isinstance(a, _N) and isinstance(b, _N):
             if op in "+-":
@@ -590,6 +618,18 @@ class _Evaluator:
         if n.dim is None and dim == "length":
             return n.v * self.file_factor
         return n.v
+
+
+def _finite(v) -> bool:
+    if isinstance(v, _N):
+        return math.isfinite(v.v)
+    if isinstance(v, _V):
+        return all(map(math.isfinite, v.v))
+    if isinstance(v, _R):
+        return bool(np.isfinite(v.R).all())
+    if isinstance(v, Trans):
+        return bool(np.isfinite(v.p).all() and np.isfinite(v.R).all())
+    return True
 
 
 def _rotation(axis, deg: float, ev: _Evaluator, at) -> np.ndarray:

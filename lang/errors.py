@@ -8,7 +8,30 @@ bad input.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
+
+#: At most this many characters of a source line are quoted under an error.
+MAX_EXCERPT = 160
+#: A run of non-blank characters in a message longer than this is cut (a million-digit number).
+MAX_WORD = 200
+_LONG_WORD = re.compile(r"\S{%d,}" % (MAX_WORD + 1))
+# C0 controls shown as their Unicode pictures (one column each, so the caret stays right)
+_VISIBLE = {c: 0x2400 + c for c in range(32) if c != 9}
+_VISIBLE[127] = 0x2421
+
+
+def clip(text: str, n: int = 40) -> str:
+    """``text`` cut to about ``n`` characters, saying how long it was."""
+    if len(text) <= n:
+        return text
+    return f"{text[: max(n - 20, 8)]}… ({len(text)} characters)"
+
+
+def _clip_words(message: str) -> str:
+    if len(message) <= MAX_WORD:
+        return message
+    return _LONG_WORD.sub(lambda m: clip(m.group(0), 60), message)
 
 
 class Source:
@@ -52,10 +75,20 @@ class Pos:
         """The source line and a caret under the column, or '' if unknown."""
         if self.source is None:
             return ""
-        text = self.source.line(self.line).expandtabs(1)
+        text = self.source.line(self.line).expandtabs(1).translate(_VISIBLE)
         if not text and self.line > 0:
             return ""
-        return f"    {text}\n    {' ' * max(self.col - 1, 0)}^"
+        col = max(self.col - 1, 0)
+        if len(text) > MAX_EXCERPT:  # a window around the column, marked … where cut
+            start = max(0, min(col - MAX_EXCERPT // 2, len(text) - MAX_EXCERPT))
+            end = start + MAX_EXCERPT
+            col -= start
+            text = text[start:end]
+            if start > 0:
+                text, col = "…" + text, col + 1
+            if end < len(self.source.line(self.line)):
+                text += "…"
+        return f"    {text}\n    {' ' * col}^"
 
 
 NOWHERE = Pos(None, 0, 0)
@@ -76,6 +109,8 @@ class PtrError(Exception):
     severity: str = "error"
 
     def __post_init__(self) -> None:
+        self.message = _clip_words(self.message)
+        self.hint = _clip_words(self.hint)
         Exception.__init__(self, self.message)
 
     def __str__(self) -> str:

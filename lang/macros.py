@@ -42,7 +42,8 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import ast as A
-from .errors import PtrError, PtrNameError, PtrSyntaxError
+from . import fileio
+from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .numbers import fmt_number
 
@@ -236,6 +237,12 @@ class _Subst:
             if kind == FRAME:
                 return arg.text.lower()
             if kind == PATH:
+                bad = fileio.check_name(arg.text)
+                if bad is not None:  # the argument's text starts after its opening quote
+                    raise PtrError("a file name cannot hold a NUL character",
+                                   Pos(arg.pos.source, arg.pos.line, arg.pos.col + 1 + bad),
+                                   via=self.call.via, hint=f"${p.name.lower()} is a file name "
+                                                           f"(used at {p.pos})")
                 return arg.text
         elif isinstance(arg, A.Param):  # a top-level call given $x: no macro to take it from
             raise PtrError(f"${arg.name.lower()} is a macro parameter, outside a macro", arg.pos,
@@ -372,14 +379,14 @@ class Expander:
         places, found = [], []
         if p.is_absolute():
             places.append(str(p.parent))
-            if p.is_file():
+            if _present(p):
                 found.append((str(p.resolve()), str(p), p))
             return places, found
         dirs = [base_dir if base_dir is not None else Path.cwd()] + list(self.search_path)
         for d in dirs:
             places.append(str(d))
             q = Path(d) / p
-            if q.is_file():
+            if _present(q):
                 found.append((str(q.resolve()), str(q), q))
         places.append("the built-in library")
         lib = library_folder()
@@ -405,10 +412,16 @@ class Expander:
         if key in self._loaded:
             return
         try:
-            text = f.read_bytes().decode("utf-8")
+            if isinstance(f, Path):  # a regular file, no larger than a script may be
+                text = fileio.read_bytes(f, "script").decode("utf-8")
+            else:  # the built-in library, inside the package
+                text = f.read_bytes().decode("utf-8")
         except UnicodeDecodeError as e:
             raise PtrError(f"cannot read the library {shown}: it is not UTF-8 text "
                            f"(byte {e.start})", use.pos, via=use.via) from None
+        except fileio.FileProblem as e:
+            raise PtrError(f"cannot read the library {shown}: {e.reason}", use.pos,
+                           via=use.via) from None
         except OSError as e:
             raise PtrError(f"cannot read the library {shown}: {e.strerror or e}", use.pos,
                            via=use.via) from None
@@ -484,6 +497,14 @@ class Expander:
             hint = "known macros: " + " ".join(n.lower() for n in names)
         return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
                             via=call.via, hint=hint)
+
+
+def _present(p: Path) -> bool:
+    """A library file is there (a FIFO or a device is found too, and refused when read)."""
+    try:
+        return p.exists() and not p.is_dir()
+    except (OSError, ValueError):
+        return False
 
 
 def _article(what: str) -> str:

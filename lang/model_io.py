@@ -26,11 +26,13 @@ When the structure saved is WORLD itself, the root is named WORLD and its sons
 are the model's top-level parts.  The system's own nodes (FIDUCIAL, ARM,
 POINTER) and everything under them are not saved.
 
-Writing is atomic: the text goes to a temporary file in the same folder, is
-flushed to disk, then renamed over the target.  Reading checks everything
-(format, version, types, links, finite numbers, rotations) and raises
-:class:`ModelFileError` with the place in the file; nothing is changed on
-failure, since reading builds a fresh :class:`World`.
+Writing is atomic and respects what is at the path (:func:`pointing.lang.fileio.write_atomic`:
+symlinks followed, special files refused, the mode kept).  Reading refuses what is not a
+regular file or is larger than ``fileio.LIMITS["model"]`` before reading it, then checks
+everything (format, version, the type of every field, links, finite numbers, rotations) in
+one pass and raises :class:`ModelFileError` naming the JSON path of what is wrong
+(``nodes[3].how``); nothing is changed on failure, since reading builds a fresh
+:class:`World`.
 """
 from __future__ import annotations
 
@@ -38,17 +40,16 @@ import json
 import math
 import os
 import re
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
+from . import fileio
 from .tree import HOW_BY_NAME, HOW_NAMES, INDEPENDENT, SYSTEM, Node, World
 from .values import Trans
 
 FORMAT = "pointing-model"
 VERSION = 1
-MAX_BYTES = 512 * 1024 * 1024
+MAX_BYTES = fileio.LIMITS["model"]
 NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 UNIT_METRES = {"inches": 0.0254, "cm": 0.01, "mm": 0.001, "m": 1.0}
 
@@ -61,6 +62,18 @@ class ModelFileError(Exception):
         where = f"{path}:{line}:{col}" if line else path
         super().__init__(f"{where}: {message}")
         self.message = message
+
+
+class UnreadableModel(ModelFileError):
+    """A model file that could not be read at all (missing, not a regular file, too large)."""
+
+    def __init__(self, path: str, reason: str):
+        super().__init__(path, reason)
+        self.reason = reason
+        Exception.__init__(self, f"cannot read {path}: {reason}")
+
+    def __str__(self) -> str:
+        return f"cannot read {self.path}: {self.reason}"
 
 
 def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
@@ -97,27 +110,15 @@ def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
 def save(world: World, root: Node, path: str | os.PathLike, units: str) -> list[str]:
     """Write the structure at ``root`` atomically.  Returns skipped system subtrees."""
     text, skipped = dumps(world, root, units)
-    write_atomic(path, text)
-    return skipped
+    notes = write_atomic(path, text)
+    return skipped + notes
 
 
-def write_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` so that ``path`` holds either its old content or all of the new."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+def write_atomic(path: str | os.PathLike, text: str) -> list[str]:
+    """Write ``text`` so that ``path`` holds either its old content or all of the new
+    (see :func:`pointing.lang.fileio.write_atomic`; raises its FileProblem, an OSError
+    is never left to escape).  Returns notes for the person."""
+    return fileio.write_atomic(path, text)
 
 
 def _rotation(path: str, i: int, R) -> np.ndarray:
@@ -136,16 +137,20 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
     except RecursionError:
         raise ModelFileError(path, "nested too deeply to be a saved model") from None
     except ValueError as e:
-        raise ModelFileError(path, str(e)) from None
+        msg = str(e)
+        if "integer string conversion" in msg:  # Python's limit on the digits of an int
+            msg = "a number has too many digits"
+        raise ModelFileError(path, msg) from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ModelFileError(path, f'not a saved model (no "format": "{FORMAT}")')
     version = doc.get("version")
-    if version != VERSION:
-        raise ModelFileError(path, f"saved-model version {version!r} is not one this program reads "
-                                   f"(it reads version {VERSION})")
+    if isinstance(version, bool) or version != VERSION:
+        raise ModelFileError(path, f"saved-model version {_shown(version)} is not one this program "
+                                   f"reads (it reads version {VERSION})")
     units = doc.get("units")
-    if units not in UNIT_METRES:
-        raise ModelFileError(path, f"units {units!r} is not one of {', '.join(UNIT_METRES)}")
+    if not isinstance(units, str) or units not in UNIT_METRES:
+        raise ModelFileError(path, f"units {_shown(units)} is not one of "
+                                   f"{', '.join(UNIT_METRES)}")
     nodes = doc.get("nodes")
     if not isinstance(nodes, list) or not nodes:
         raise ModelFileError(path, '"nodes" must be a non-empty list')
@@ -156,11 +161,12 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
         if not isinstance(n, dict):
             raise ModelFileError(path, f"nodes[{i}] is not an object")
         name = n.get("name")
-        if not isinstance(name, str) or not NAME_RE.match(name) or len(name) > 200:
-            raise ModelFileError(path, f"nodes[{i}].name {name!r} is not a valid name")
+        if not isinstance(name, str) or len(name) > 200 or not NAME_RE.match(name):
+            raise ModelFileError(path, f"nodes[{i}].name {_shown(name)} is not a valid name")
         how = n.get("how")
-        if how not in HOW_BY_NAME:
-            raise ModelFileError(path, f"nodes[{i}].how {how!r} is not rigid, nonrigid or independent")
+        if not isinstance(how, str) or how not in HOW_BY_NAME:
+            raise ModelFileError(path, f"nodes[{i}].how {_shown(how)} is not rigid, nonrigid or "
+                                       "independent")
         R, p = n.get("R"), n.get("p")
         if not (isinstance(R, list) and len(R) == 9 and all(_num(x) for x in R)):
             raise ModelFileError(path, f"nodes[{i}].R must be a list of 9 finite numbers")
@@ -178,22 +184,49 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
             made.append(root)
             continue
         if not (isinstance(dad, int) and not isinstance(dad, bool) and 0 <= dad < i):
-            raise ModelFileError(path, f"nodes[{i}].dad must be the index of an earlier node, got {dad!r}")
+            raise ModelFileError(path, f"nodes[{i}].dad must be the index of an earlier node, "
+                                       f"not {_shown(dad)}")
         made.append(world.add(name, made[dad], HOW_BY_NAME[how], xf))
     assert root is not None
     return world, root, units
 
 
-def convert_units(world: World, from_units: str, to_units: str) -> None:
-    """Rescale every length of a freshly read world (not logged: no transaction is open)."""
+def convert_units(world: World, from_units: str, to_units: str, path: str = "<model>") -> None:
+    """Rescale every length of a freshly read world (not logged: no transaction is open).
+    A length that would overflow in the new unit raises ModelFileError, the world unchanged."""
     f = UNIT_METRES[from_units] / UNIT_METRES[to_units]
-    if f != 1.0:
-        for n, _ in world.walk(world.root):
-            n.xf = n.xf.scaled(f)
+    if f == 1.0:
+        return
+    scaled = []
+    for i, (n, _) in enumerate(world.walk(world.root)):
+        xf = n.xf.scaled(f)
+        if not all(math.isfinite(x) for x in xf.p.tolist()):
+            raise ModelFileError(path, f"{n.pname} is too far away to be written in {to_units} "
+                                       f"(its location overflows)")
+        scaled.append((n, xf))
+    for n, xf in scaled:
+        n.xf = xf
+
+
+def _shown(x) -> str:
+    """A value from a model file, for a message: its JSON text cut short, or its type."""
+    if isinstance(x, dict):
+        return "an object"
+    if isinstance(x, list):
+        return "a list"
+    text = json.dumps(x) if not isinstance(x, float) or math.isfinite(x) else repr(x)
+    if len(text) > 40:
+        text = text[:30] + f"… ({len(text)} characters)"
+    return text
 
 
 def _num(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return False
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an integer beyond any float
+        return False
 
 
 def _no_constants(name):
@@ -201,20 +234,11 @@ def _no_constants(name):
 
 
 def load(path: str | os.PathLike) -> tuple[World, Node, str]:
-    p = Path(path)
+    """Read a saved model (a regular file, at most ``fileio.LIMITS["model"]`` bytes)."""
     try:
-        if p.is_dir():
-            raise ModelFileError(str(path), "is a folder, not a saved model")
-        size = p.stat().st_size
-        if size > MAX_BYTES:
-            raise ModelFileError(str(path), f"is {size} bytes: too large for a saved model")
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise ModelFileError(str(path), "no such file") from None
-    except PermissionError:
-        raise ModelFileError(str(path), "permission denied") from None
-    except OSError as e:
-        raise ModelFileError(str(path), e.strerror or str(e)) from None
+        raw = fileio.read_bytes(path, "model")
+    except fileio.FileProblem as e:
+        raise UnreadableModel(str(path), e.reason) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:

@@ -17,7 +17,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from . import ast as A
-from .errors import Pos, PtrError, PtrSyntaxError, Source
+from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
@@ -107,7 +107,7 @@ class _Build(Transformer):
     def _num(self, tok: Token) -> A.Number:
         x = float(tok.value)
         if not math.isfinite(x):
-            raise self._err(f"the number {tok.value} is too large", tok,
+            raise self._err(f"the number {clip(tok.value)} is too large", tok,
                             "numbers must be below about 1.8e308")
         return A.Number(x, self._p(tok))
 
@@ -217,7 +217,14 @@ class _Build(Transformer):
     # -- input/output ---------------------------------------------------------
     def path(self, children):
         (tok,) = children
-        return tok.value[1:-1] if tok.type == "STRING" else tok.value
+        text = tok.value[1:-1] if tok.type == "STRING" else tok.value
+        bad = text.find("\0")
+        if bad >= 0:  # no file can be named so: say so here, for check and run alike
+            at = bad + (1 if tok.type == "STRING" else 0)
+            raise PtrSyntaxError("a file name cannot hold a NUL character",
+                                 Pos(self.src, tok.line, tok.column + at),
+                                 hint="remove the NUL byte from the name")
+        return text
 
     def save(self, children):
         return A.Save(children[1], pos=self._p(children[0]))
@@ -370,7 +377,7 @@ def _describe(tok: Token) -> str:
         return "end of input"
     if tok.type == "_NL":
         return "end of line"
-    return repr(tok.value)
+    return repr(clip(tok.value))
 
 
 def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:

@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 from typing import Sequence, TextIO
 
+from . import fileio
 from .errors import PtrError
 from .formatter import format_program
 from .parser import parse
@@ -38,27 +39,27 @@ class Unreadable(Exception):
 
 
 def read_script(path: str, stdin=None) -> tuple[str, str]:
-    """(name for messages, text) of a file, or of standard input for ``-``."""
+    """(name for messages, text) of a file, or of standard input for ``-``.  A file must be
+    a regular file of at most ``fileio.LIMITS["script"]`` bytes (checked before reading)."""
+    limit = fileio.LIMITS["script"]
     if path == "-":
         stream = stdin if stdin is not None else sys.stdin
         name = STDIN_NAME
         try:
-            data = stream.buffer.read() if hasattr(stream, "buffer") else stream.read()
+            data = stream.buffer.read(limit + 1) if hasattr(stream, "buffer") else stream.read(limit + 1)
         except (OSError, ValueError) as e:
             raise Unreadable(f"cannot read standard input: {e}") from None
+        if len(data) > limit:
+            raise Unreadable(f"cannot read standard input: it is more than the "
+                             f"{limit // fileio.MiB} MiB a script may be")
         if isinstance(data, str):
             return name, data
     else:
         name = path
         try:
-            with open(path, "rb") as f:
-                data = f.read()
-        except IsADirectoryError:
-            raise Unreadable(f"cannot read {path}: it is a folder") from None
-        except OSError as e:
-            raise Unreadable(f"cannot read {path}: {e.strerror or e}") from None
-        except ValueError as e:  # e.g. a NUL in the name
-            raise Unreadable(f"cannot read {path}: {e}") from None
+            data = fileio.read_bytes(path, "script")
+        except fileio.FileProblem as e:
+            raise Unreadable(str(e)) from None
     try:
         return name, data.decode("utf-8-sig")
     except UnicodeDecodeError as e:

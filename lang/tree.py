@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
+import math
 from typing import Iterator
 
 from .ast import SYSTEM_NAMES  # noqa: F401  (re-exported: model_io and the runtime use it from here)
@@ -28,6 +29,16 @@ INDEPENDENT, RIGID, NONRIGID = 0, 1, 2
 HOW_NAMES = {INDEPENDENT: "independent", RIGID: "rigid", NONRIGID: "nonrigid"}
 HOW_MARK = {INDEPENDENT: "-", RIGID: "*", NONRIGID: "+"}
 HOW_BY_NAME = {v: k for k, v in HOW_NAMES.items()}
+
+def _overflows(x: Trans) -> bool:
+    """True if a location's displacement overflowed (inf or NaN); rotations cannot."""
+    return not all(map(math.isfinite, x.p.tolist()))
+
+
+def _too_large(node: "Node", what: str = "location", tail: str = "") -> PtrRuntimeError:
+    return PtrRuntimeError(f"the {what} of {node.pname}{tail} would be too large (it overflows)",
+                           hint="locations are in the session's unit; these are beyond 1e308")
+
 
 # Protection flags for the system's own nodes.
 NO_KILL, NO_AFFIX, NO_STORE, SYSTEM = 1, 2, 4, 8
@@ -191,9 +202,13 @@ class World:
         """The memo's algorithm: compose XF up to the first independent node."""
         x = node.xf
         n = node
+        if n.how == INDEPENDENT or n.dad is None:
+            return x
         while n.how != INDEPENDENT and n.dad is not None:
             n = n.dad
             x = n.xf * x
+        if _overflows(x):
+            raise _too_large(node, "absolute location")
         return x
 
     def is_ancestor(self, anc: Node, node: Node) -> bool:
@@ -304,6 +319,8 @@ class World:
             raise PtrRuntimeError(f"{node.pname}'s location cannot be stored into",
                                   hint="ARM is the manipulator's own location: use amove or dmove"
                                   if node.pname == "ARM" else "")
+        if _overflows(xf):
+            raise _too_large(node)
         self._set(node, "xf", xf)
 
     def force_xf(self, node: Node, xf: Trans) -> None:
@@ -327,9 +344,10 @@ class World:
                 hint="store it while the node is independent, then affix it; or use @node← "
                      "to set the relative location")
         if n.how == NONRIGID and n.dad is not None:
-            self._set(n, "xf", self.abs_loc(n.dad).inverse() * x)
-        else:
-            self._set(n, "xf", x)
+            x = self.abs_loc(n.dad).inverse() * x
+        if _overflows(x):
+            raise _too_large(n)
+        self._set(n, "xf", x)
 
     def affix(self, node: Node, dad: Node, how: int) -> None:
         """The memo's six steps: cycle check, absolute XF, unlink, HOWAFFIXED, relative XF, link."""
@@ -344,10 +362,12 @@ class World:
         if not dad.alive or not node.alive:
             raise PtrRuntimeError("cannot affix a killed node")
         x = self.abs_loc(node)
-        self._unlink(node)
-        self._set(node, "how", how)
         if how != INDEPENDENT:
             x = self.abs_loc(dad).inverse() * x
+            if _overflows(x):
+                raise _too_large(node, "location", f" relative to {dad.pname}")
+        self._unlink(node)
+        self._set(node, "how", how)
         self._set(node, "xf", x)
         self._link_youngest(node, dad)
 

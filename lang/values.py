@@ -17,15 +17,22 @@ Nothing here imports Drake; the tests use Drake's RigidTransform as an oracle.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Union
 
 import numpy as np
 
 from .numbers import fmt_number
 
+# Every number this package makes is checked finite where it is made (an overflow is an
+# error with a position, and nothing changes), so numpy's own overflow warnings from our
+# modules would only repeat that on stderr.
+warnings.filterwarnings("ignore", r"(overflow|invalid value) encountered", RuntimeWarning,
+                        r"pointing\.")
+
 __all__ = ["Scalar", "Vector", "Trans", "Value", "fmt_number", "rot_x", "rot_y", "rot_z",
            "sind", "cosd", "type_name", "ValueError_", "binary", "unary", "construct",
-           "distance", "IDENTITY"]
+           "distance", "IDENTITY", "is_finite"]
 
 
 class ValueError_(Exception):
@@ -300,10 +307,18 @@ def _undefined(op: str, *vals) -> ValueError_:
     return ValueError_(f"{op} is undefined for {kinds}")
 
 
+def is_finite(v: Value) -> bool:
+    """True if every number of the value is finite (no inf, no NaN)."""
+    if v.kind == "scalar":
+        return math.isfinite(v.value)
+    if v.kind == "vector":
+        return all(map(math.isfinite, v.v.tolist()))
+    return all(map(math.isfinite, v.p.tolist())) and all(map(math.isfinite, v.R.ravel().tolist()))
+
+
 def _finite(v: Value) -> Value:
     """An operator's result, refused if it overflowed (inf or NaN)."""
-    arr = (v.value,) if v.kind == "scalar" else v.v if v.kind == "vector" else v.p
-    if not all(math.isfinite(float(x)) for x in arr):
+    if not is_finite(v):
         raise ValueError_("the result is too large (it overflows)")
     return v
 
@@ -379,7 +394,7 @@ def _unary(op: str, a: Value) -> Value:
         if k == "scalar":
             return Scalar(abs(a.value))
         if k == "vector":
-            return Scalar(float(np.linalg.norm(a.v)))
+            return Scalar(math.hypot(*a.v.tolist()))  # no overflow in the squares
         raise _undefined("magn", a)
     if op == "dpart":
         if k == "trans":
@@ -411,21 +426,23 @@ def construct(origin: Value, zpoint: Value, xzpoint: Value) -> Trans:
                               + ", ".join(type_name(x) for x in (origin, zpoint, xzpoint)))
     o, pz, px = origin.v, zpoint.v, xzpoint.v
     ez = pz - o
-    nz = float(np.linalg.norm(ez))
-    scale = max(nz, float(np.linalg.norm(px - o)), 1e-300)
-    if nz <= 1e-12 * max(1.0, float(np.linalg.norm(o))):
+    d = px - o
+    if not (all(map(math.isfinite, ez.tolist())) and all(map(math.isfinite, d.tolist()))):
+        raise ValueError_("construct: the points are too far apart (their differences overflow)")
+    nz = math.hypot(*ez.tolist())
+    scale = max(nz, math.hypot(*d.tolist()), 1e-300)
+    if nz <= 1e-12 * max(1.0, math.hypot(*o.tolist())):
         raise ValueError_("construct: the origin S:[2] and the z-axis point S:[1] coincide")
     ez = ez / nz
-    d = px - o
     ex = d - (d @ ez) * ez
-    nx = float(np.linalg.norm(ex))
+    nx = math.hypot(*ex.tolist())
     if nx <= 1e-9 * scale:
         raise ValueError_("construct: the three points are collinear (S:[0] lies on the line "
                           "through S:[2] and S:[1]), so they define no xz-plane")
     ex = ex / nx
     ey = np.cross(ez, ex)
     R = np.column_stack([ex, ey, ez])
-    return Trans(R, o)
+    return _finite(Trans(R, o))
 
 
 def zero_of(kind: str) -> Value:

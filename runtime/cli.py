@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _cmd_al(args) -> int:
-    from pointing.lang import model_io
+    from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
     from pointing.lang.errors import PtrError
     path = Path(args.model)
@@ -110,9 +110,9 @@ def _cmd_al(args) -> int:
         if path.suffix.lower() == ".al":
             from pointing.lang.al_reader import read_al
             try:
-                text = path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as e:
-                print(f"ptr al: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
+                text = fileio.read_text(path, "al")
+            except fileio.FileProblem as e:
+                print(f"ptr al: {e}", file=sys.stderr)
                 return 2
             units = args.units or "inches"
             world = read_al(text, str(path), units=units)
@@ -120,9 +120,12 @@ def _cmd_al(args) -> int:
         else:
             world, root, units = model_io.load(path)
             if args.units:
-                model_io.convert_units(world, units, args.units)
+                model_io.convert_units(world, units, args.units, str(path))
                 units = args.units
         out = compile_al(world, root, units=units, include_system=args.system)
+    except model_io.UnreadableModel as e:
+        print(f"ptr al: {e}", file=sys.stderr)
+        return 2
     except model_io.ModelFileError as e:
         print(f"ptr al: error: {e}", file=sys.stderr)
         return 1
@@ -131,9 +134,10 @@ def _cmd_al(args) -> int:
         return 1
     if args.output:
         try:
-            model_io.write_atomic(args.output, out)
-        except OSError as e:
-            print(f"ptr al: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+            for note in model_io.write_atomic(args.output, out):
+                print(f"ptr al: warning: {note}", file=sys.stderr)
+        except fileio.FileProblem as e:
+            print(f"ptr al: {e}", file=sys.stderr)
             return 2
     else:
         sys.stdout.write(out)

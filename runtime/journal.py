@@ -18,6 +18,17 @@ statements that reproduce it:
 
 The header (``#`` comments) records when and where the session started and
 the options it ran with, so that a resume can use the same scene.
+
+A statement is journalled byte for byte as it was typed: text read with invalid
+UTF-8 (held as surrogate escapes) is written back as the same bytes, and read so
+again on resume, so every statement that ran replays.
+
+A journal whose end was torn (the process killed mid-write, a disk that lost its
+last block) can end in a partial line, or inside a ``macro … end`` block or a
+``{`` comment that was never closed.  Nothing of such a tail ran, so a resume
+does not replay it (:func:`split_torn`), and before it appends it turns the tail
+into ``#`` comments (:meth:`Journal.append_to`), so that what is appended later
+can never be absorbed into the unfinished block.
 """
 from __future__ import annotations
 
@@ -27,7 +38,62 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pointing.lang import fileio
+from pointing.lang.errors import PtrError
+from pointing.lang.parser import parse
+
 FORMAT = "ptr journal 1"
+ERRORS = "surrogateescape"   # bytes that are not UTF-8 go back to the file as they came
+TORN_NOTE = "# the journal was cut here; these lines did not run (kept as comments):"
+
+
+def read_journal(path) -> str:
+    """A journal's text (a regular file within ``fileio.LIMITS['journal']``; invalid
+    UTF-8 kept as surrogate escapes).  Raises FileProblem."""
+    data = fileio.read_bytes(path, "journal")
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    return data.decode("utf-8", ERRORS)
+
+
+def split_torn(text: str) -> tuple[str, str]:
+    """(the intact journal, its torn tail).  The tail is a last line without its newline
+    (every write ends one), and an unfinished macro block or ``{`` comment before it."""
+    cut = text.rfind("\n") + 1
+    intact, torn = text[:cut], text[cut:]
+    try:
+        parse(intact, "<journal>")
+        return intact, torn
+    except PtrError:
+        pass
+    # Find where the last chunk starts, chunking lines as the replay does.
+    lines = intact.splitlines(keepends=True)
+    chunk_start, chunk = 0, []
+    offset = 0
+    for line in lines:
+        if not chunk:
+            chunk_start = offset
+        chunk.append(line)
+        offset += len(line)
+        try:
+            parse("".join(chunk), "<journal>")
+        except PtrError as e:
+            if getattr(e, "incomplete", False):
+                continue
+        chunk = []
+    if chunk:  # unfinished at the end
+        return intact[:chunk_start], intact[chunk_start:] + torn
+    return intact, torn
+
+
+def quarantine(torn: str) -> str:
+    """The torn tail as comment lines (ending in a newline)."""
+    if not torn:
+        return ""
+    lines = torn.split("\n")
+    if lines[-1] == "":
+        lines.pop()
+    return TORN_NOTE + "\n" + "".join(f"# | {line.rstrip(chr(13))}\n" for line in lines)
 
 
 def state_dir() -> Path:
@@ -104,6 +170,13 @@ def read_header(text: str) -> Header:
     return h
 
 
+def _newline_before(f, pos: int) -> bool:
+    f.seek(pos - 1)
+    ok = f.read(1) == b"\n"
+    f.seek(pos)
+    return ok
+
+
 class Journal:
     """An append-only journal file; every write is flushed and fsync'd."""
 
@@ -116,7 +189,7 @@ class Journal:
         """Start a new journal (the file must not exist yet)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fh = open(path, "x", encoding="utf-8", newline="\n")
+        fh = open(path, "x", encoding="utf-8", errors=ERRORS, newline="\n")
         j = cls(path, fh)
         stamp = time.strftime("%Y-%m-%d %H:%M:%S")
         j._write(
@@ -129,16 +202,27 @@ class Journal:
         return j
 
     @classmethod
-    def append_to(cls, path: Path) -> "Journal":
-        """Carry on writing an existing journal (after a resume)."""
+    def append_to(cls, path: Path, torn: str = "") -> "Journal":
+        """Carry on writing an existing journal (after a resume).  ``torn`` is the tail
+        that :func:`split_torn` found: it is rewritten as comments first."""
         path = Path(path)
-        with open(path, "rb") as f:
-            f.seek(0, os.SEEK_END)
-            ends_clean = f.tell() == 0
+        with open(path, "r+b") as f:
+            end = f.seek(0, os.SEEK_END)
+            if torn:
+                tail = torn.encode("utf-8", ERRORS)
+                start = max(end - len(tail), 0)
+                f.seek(start)
+                f.write(("\n" if start and not _newline_before(f, start) else "").encode()
+                        + quarantine(torn).encode("utf-8", ERRORS))
+                f.truncate()
+                f.flush()
+                os.fsync(f.fileno())
+                end = f.tell()
+            ends_clean = end == 0
             if not ends_clean:
                 f.seek(-1, os.SEEK_END)
                 ends_clean = f.read(1) == b"\n"
-        fh = open(path, "a", encoding="utf-8", newline="\n")
+        fh = open(path, "a", encoding="utf-8", errors=ERRORS, newline="\n")
         j = cls(path, fh)
         j._write(("" if ends_clean else "\n") + f"# resumed: {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
         return j

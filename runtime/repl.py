@@ -1508,9 +1508,10 @@ def run_pipe(core: ReplCore, stdin, stdout, stderr, errors: int = 0) -> int:
 # -- the command ---------------------------------------------------------------
 def _utf8(stream):
     enc = (getattr(stream, "encoding", None) or "").lower().replace("-", "")
-    if enc != "utf8" and hasattr(stream, "reconfigure"):
-        try:
-            stream.reconfigure(encoding="utf-8", errors="replace")
+    errors = getattr(stream, "errors", None)
+    if (enc != "utf8" or errors != "surrogateescape") and hasattr(stream, "reconfigure"):
+        try:  # bytes that are not UTF-8 pass through as they came (and are journalled so)
+            stream.reconfigure(encoding="utf-8", errors="surrogateescape")
         except (ValueError, OSError):  # pragma: no cover
             pass
 
@@ -1546,14 +1547,16 @@ def main(args) -> int:
     err = sys.stderr
     resume_text = None
     header = J.Header()
+    torn = ""
     if args.resume:
         try:
-            resume_text = Path(args.resume).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            print(f"ptr repl: cannot read the journal {args.resume}: "
-                  f"{getattr(e, 'strerror', None) or e}", file=err)
+            resume_text = J.read_journal(args.resume)
+        except J.fileio.FileProblem as e:
+            print(f"ptr repl: cannot read the journal {args.resume}: {e.reason}", file=err)
             return 2
         header = J.read_header(resume_text)
+        if J.is_journal(resume_text):  # a torn tail never ran: neither replay nor absorb it
+            resume_text, torn = J.split_torn(resume_text)
     no_arm = bool(args.no_arm or header.no_arm)
     scene = args.scene or header.scene
     lib = list(args.lib or header.lib)
@@ -1583,6 +1586,10 @@ def main(args) -> int:
                                          lambda e: replay_msgs.append(e.render()))
         replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
                            f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
+        if torn:
+            n = torn.count("\n") + (not torn.endswith("\n"))
+            replay_msgs.append(f"the journal's last {n} line{'s' if n != 1 else ''} were cut off "
+                               "(torn) and did not run; they are kept in it as comments")
 
     # The journal.
     own = J.Header(folder=str(base_dir), scene=str(Path(scene).resolve()) if scene else None,
@@ -1591,14 +1598,14 @@ def main(args) -> int:
                 and Path(args.journal).resolve() == Path(args.resume).resolve())
     try:
         if args.resume and (same or not args.journal) and J.is_journal(resume_text):
-            journal = J.Journal.append_to(Path(args.resume))
+            journal = J.Journal.append_to(Path(args.resume), torn=torn)
         else:
             # A new journal; a resumed script that is not a journal is copied, not appended to.
             journal = J.Journal.create(Path(args.journal) if args.journal else J.new_journal_path(),
                                        own)
             if resume_text is not None:
                 journal.comment(f"replayed from {args.resume}:")
-                journal.write([resume_text])
+                journal.write([resume_text + J.quarantine(torn)])
     except FileExistsError:
         print(f"ptr repl: the journal {args.journal} already exists; carry it on with "
               f"--resume {args.journal}, or name another file", file=err)

@@ -25,14 +25,14 @@ from typing import Callable
 import numpy as np
 
 from pointing.lang import ast as A
-from pointing.lang import model_io
+from pointing.lang import fileio, model_io
 from pointing.lang.errors import NOWHERE, PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
 from pointing.lang.macros import Expander, builtin_table
 from pointing.lang.parser import parse
 from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
-                                  construct, type_name, unary)
+                                  construct, is_finite, type_name, unary)
 
 UNIT_METRES = model_io.UNIT_METRES
 CURSOR_DEPTH = 4
@@ -107,6 +107,7 @@ class Session:
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
         self.dirty = False           # changes since the last save/al
+        self._tip0 = None
         self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
         self.edit_hook: Callable[["Session", A.Edit], None] | None = None
         self.after_motion: Callable[[], None] | None = None
@@ -203,6 +204,7 @@ class Session:
         """Run one top-level statement, all-or-nothing."""
         base_dir = base_dir if base_dir is not None else self.base_dir
         snap = self._snapshot()
+        self._tip0 = None            # the physical pointer before this statement bent it
         self.world.begin()
         try:
             for prim in self.expander.expand(stmt, base_dir):
@@ -216,10 +218,18 @@ class Session:
         except BaseException:
             self.world.rollback()
             self._restore(snap)
+            self._unbend()
             self.sync_arm()
             raise
         else:
             self.world.commit()
+
+    def _unbend(self) -> None:
+        """Undo a ``hand bend`` of the failed statement: the simulated person's bend is
+        part of what the statement did (unlike a motion, it can be put back)."""
+        tip0, self._tip0 = self._tip0, None
+        if tip0 is not None:
+            self.arm.bend(tip0)
 
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
@@ -591,7 +601,10 @@ class Session:
 
     def _x_HandBend(self, st: A.HandBend) -> None:
         off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
+        before = self._arm_call(lambda: self.arm.tip_offset)
         self._arm_call(lambda: self.arm.bend(off))
+        if self._tip0 is None:
+            self._tip0 = np.array(before, dtype=float)
 
     def _x_Scene(self, st: A.Scene) -> None:
         frames = self._arm_call(lambda: self.arm.scene_frames())
@@ -624,14 +637,28 @@ class Session:
         if units == self.units:
             return
         f = UNIT_METRES[self.units] / UNIT_METRES[units]
-        for n, _ in self.world.walk(self.world.root):
-            self.world.force_xf(n, n.xf.scaled(f))
-        for s, stack in self.stacks.items():
-            self.stacks[s] = [v.scaled(f) if isinstance(v, Trans) else
-                              Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+        # Everything is converted first and checked finite; only then is anything changed.
+        nodes = [n for n, _ in self.world.walk(self.world.root)]
         for c in self.cursors["K"]:  # killed structures keep their lengths in step too
-            for n, _ in self.world.walk(c):
-                self.world.force_xf(n, n.xf.scaled(f))
+            nodes += [n for n, _ in self.world.walk(c)]
+        xfs = [n.xf.scaled(f) for n in nodes]
+        for n, xf in zip(nodes, xfs):
+            if not is_finite(xf):
+                raise PtrRuntimeError(f"cannot change to {units}: the location of "
+                                      f"{self.world.path(n)} would overflow",
+                                      hint="move or kill the part first")
+        stacks = {}
+        for s, stack in self.stacks.items():
+            new = [v.scaled(f) if isinstance(v, Trans) else
+                   Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+            for i, v in enumerate(new):
+                if not is_finite(v):
+                    raise PtrRuntimeError(f"cannot change to {units}: {s}:[{len(new) - 1 - i}] "
+                                          "would overflow", hint=f"pop it first ({s.lower()}:↑)")
+            stacks[s] = new
+        for n, xf in zip(nodes, xfs):
+            self.world.force_xf(n, xf)
+        self.stacks.update(stacks)
         self.units = units
 
     # -- statements: input/output ----------------------------------------------
@@ -646,12 +673,15 @@ class Session:
             raise PtrRuntimeError(f"N: is {root.pname}, one of the system's own nodes; "
                                   "save a part, or WORLD for the whole model")
         try:
-            skipped = model_io.save(self.world, root, self._path(st.path), self.units)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+            text, skipped = model_io.dumps(self.world, root, self.units)
+            notes = model_io.write_atomic(self._path(st.path), text)
+        except fileio.FileProblem as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.reason}") from None
         if skipped:
             self._warn(PtrError("not saved, since they belong to the arm: " + "; ".join(skipped),
                                 st.pos, severity="warning"))
+        for note in notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         self.out(f"saved {self.world.path(root)} to {st.path}")
         self.dirty = False
 
@@ -660,17 +690,22 @@ class Session:
         if path.suffix.lower() == ".al":
             from pointing.lang.al_reader import read_al
             try:
-                text = path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as e:
-                raise PtrRuntimeError(f"cannot read {st.path}: {getattr(e, 'strerror', None) or e}") from None
+                text = fileio.read_text(path, "al")
+            except fileio.FileProblem as e:
+                raise PtrRuntimeError(f"cannot read {st.path}: {e.reason}") from None
             src_world = read_al(text, str(st.path), units=self.units)
             src_root, units = src_world.root, self.units
         else:
             try:
                 src_world, src_root, units = model_io.load(path)
+            except model_io.UnreadableModel as e:
+                raise PtrRuntimeError(f"cannot read {st.path}: {e.reason}") from None
             except model_io.ModelFileError as e:
                 raise PtrRuntimeError(f"cannot load {e}") from None
-        model_io.convert_units(src_world, units, self.units)
+        try:
+            model_io.convert_units(src_world, units, self.units, str(st.path))
+        except model_io.ModelFileError as e:
+            raise PtrRuntimeError(f"cannot load {e}") from None
         for n, _ in src_world.walk(src_root):
             if n.pname in SYSTEM_NAMES and n is not src_world.root:
                 raise PtrRuntimeError(f"{st.path} holds a node named {n.pname}, which is the name "
@@ -694,9 +729,11 @@ class Session:
             self.out(text.rstrip("\n"))
             return
         try:
-            model_io.write_atomic(self._path(st.path), text)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+            notes = model_io.write_atomic(self._path(st.path), text)
+        except fileio.FileProblem as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.reason}") from None
+        for note in notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         self.out(f"wrote AL declarations for {self.world.path(self.cursor('N'))} to {st.path}")
 
     def _x_Edit(self, st: A.Edit) -> None:

@@ -1,0 +1,258 @@
+"""Reading and writing the files that users name (scripts, libraries, models, AL, journals).
+
+Reads (:func:`read_bytes`, :func:`read_text`) refuse, *before reading anything*, what is
+not a regular file (a folder, a FIFO, a device such as ``/dev/zero``, a socket; a symlink
+is followed to what it points at) and a file larger than its kind's limit
+(:data:`LIMITS`).  The file is opened without blocking, so a FIFO with no writer cannot
+hang the reader, and at most ``limit + 1`` bytes are read, so a file that grows while it
+is read cannot exhaust memory either.
+
+Writes (:func:`write_atomic`) replace the target atomically (a temporary file in the
+same folder, flushed to disk, then renamed over it), and respect what is there:
+
+* a symlink is followed: its final target is written (atomically), the link stays;
+* a FIFO, a device, a socket or a folder is refused: nothing is written;
+* an existing file keeps its permission bits (and its owner and group, where the
+  process may set them); a new file gets ``0666`` less the umask, as any program's;
+* a file with other hard links is replaced like any other (the write stays atomic):
+  the other names keep the old content, and the caller is told so (see
+  docs/model-format.md for why);
+* the temporary file is named ``.NAME.ptr-tmp-PID-RANDOM``; one left by a killed
+  process (its PID no longer running) is removed by the next write to the same target.
+
+Every failure raises :class:`FileProblem`, whose ``reason`` is worded for a person
+("no such file", "it is a folder", …) the same way everywhere.
+"""
+from __future__ import annotations
+
+import errno
+import os
+import secrets
+import stat
+from pathlib import Path
+
+__all__ = ["FileProblem", "LIMITS", "read_bytes", "read_text", "write_atomic", "check_name",
+           "TMP_MARK"]
+
+MiB = 1024 * 1024
+#: The largest file of each kind that is read, in bytes.
+LIMITS = {
+    "script": 256 * MiB,      # ptr run, ptr check, ptr fmt, use libraries
+    "model": 512 * MiB,       # load, ptr al of a saved model (.json)
+    "al": 256 * MiB,          # load, ptr al of an AL file
+    "journal": 256 * MiB,     # ptr repl --resume
+}
+TMP_MARK = ".ptr-tmp-"
+
+
+class FileProblem(Exception):
+    """A file that cannot be read or written; ``reason`` says why, for a person."""
+
+    def __init__(self, path, reason: str, verb: str = "read"):
+        self.path, self.reason, self.verb = str(path), reason, verb
+        super().__init__(f"cannot {verb} {path}: {reason}")
+
+
+def check_name(path) -> int | None:
+    """The index of a character no file name can hold (NUL), or None."""
+    text = os.fspath(path)
+    if isinstance(text, bytes):
+        i = text.find(b"\0")
+    else:
+        i = text.find("\0")
+    return None if i < 0 else i
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "it is a folder"
+    if stat.S_ISFIFO(mode):
+        return "it is a FIFO (a named pipe), not a regular file"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "it is a device, not a regular file"
+    if stat.S_ISSOCK(mode):
+        return "it is a socket, not a regular file"
+    return "it is not a regular file"
+
+
+def _reason(e: OSError) -> str:
+    if isinstance(e, FileNotFoundError):
+        return "no such file"
+    if isinstance(e, PermissionError):
+        return "permission denied"
+    if isinstance(e, IsADirectoryError):
+        return "it is a folder"
+    if isinstance(e, NotADirectoryError):
+        return "a folder on its path is not a folder"
+    if e.errno == errno.ELOOP:
+        return "too many levels of symbolic links"
+    return e.strerror or str(e)
+
+
+def _size_text(n: int) -> str:
+    return f"{n / MiB:.0f} MiB" if n >= MiB else f"{n} bytes"
+
+
+def read_bytes(path, kind: str = "script") -> bytes:
+    """The bytes of a regular file no larger than ``LIMITS[kind]``; else FileProblem."""
+    limit = LIMITS[kind]
+    if check_name(path) is not None:
+        raise FileProblem(path, "a file name cannot hold a NUL character")
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise FileProblem(path, _reason(e)) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise FileProblem(path, _kind(st.st_mode))
+        if st.st_size > limit:
+            raise FileProblem(path, f"it is {_size_text(st.st_size)}, more than the "
+                                    f"{_size_text(limit)} a {kind} file may be")
+        chunks, got = [], 0
+        while got <= limit:
+            b = os.read(fd, min(limit + 1 - got, 16 * MiB))
+            if not b:
+                break
+            chunks.append(b)
+            got += len(b)
+        if got > limit:
+            raise FileProblem(path, f"it grew past the {_size_text(limit)} a {kind} file may be "
+                                    "while it was read")
+        return b"".join(chunks)
+    except OSError as e:
+        raise FileProblem(path, _reason(e)) from None
+    finally:
+        os.close(fd)
+
+
+def read_text(path, kind: str = "script", errors: str = "strict") -> str:
+    """A regular file's UTF-8 text (a byte-order mark is dropped)."""
+    data = read_bytes(path, kind)
+    try:
+        return data.decode("utf-8-sig", errors)
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise FileProblem(path, f"it is not UTF-8 text (byte {e.start}, line {line})") from None
+
+
+# -- writing ---------------------------------------------------------------------
+def _resolve(target: Path) -> Path:
+    """The file a write to ``target`` must replace: symlinks followed to the end."""
+    seen = 0
+    p = target
+    while True:
+        try:
+            st = os.lstat(p)
+        except FileNotFoundError:
+            return p
+        if not stat.S_ISLNK(st.st_mode):
+            return p
+        seen += 1
+        if seen > 40:
+            raise FileProblem(target, "too many levels of symbolic links", "write")
+        link = Path(os.readlink(p))
+        p = link if link.is_absolute() else p.parent / link
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _clean_stale(folder: Path, name: str) -> None:
+    """Remove our temporary files for ``name`` left by processes that no longer run."""
+    prefix = f".{name}{TMP_MARK}"
+    try:
+        entries = os.listdir(folder)
+    except OSError:
+        return
+    me = os.getuid() if hasattr(os, "getuid") else None
+    for e in entries:
+        if not e.startswith(prefix):
+            continue
+        pid_text = e[len(prefix):].split("-", 1)[0]
+        if not pid_text.isdigit() or _pid_alive(int(pid_text)):
+            continue
+        p = folder / e
+        try:
+            st = os.lstat(p)
+            if stat.S_ISREG(st.st_mode) and (me is None or st.st_uid == me):
+                os.unlink(p)
+        except OSError:
+            pass
+
+
+def write_atomic(path, text: str | bytes) -> list[str]:
+    """Write ``text`` so that the file at ``path`` holds either its old content or all of
+    the new.  Returns notes for the person (e.g. hard links split); raises FileProblem."""
+    if check_name(path) is not None:
+        raise FileProblem(path, "a file name cannot hold a NUL character", "write")
+    data = text.encode("utf-8", "surrogateescape") if isinstance(text, str) else text
+    given = Path(os.path.expanduser(os.fspath(path)))
+    target = _resolve(given)
+    folder = target.parent if str(target.parent) else Path(".")
+    notes: list[str] = []
+    try:
+        st = os.stat(target)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        raise FileProblem(path, _reason(e), "write") from None
+    if st is not None:
+        if not stat.S_ISREG(st.st_mode):
+            raise FileProblem(path, _kind(st.st_mode) + "; only a regular file is replaced",
+                              "write")
+        if st.st_nlink > 1:
+            notes.append(f"{path} had {st.st_nlink - 1} other hard link"
+                         f"{'s' if st.st_nlink > 2 else ''}; {'they keep' if st.st_nlink > 2 else 'it keeps'} "
+                         "the old content (the new file replaced this name atomically)")
+    if target != given and st is None:
+        pass  # a dangling symlink: its target is created
+    _clean_stale(folder, target.name)
+    tmp = folder / f".{target.name}{TMP_MARK}{os.getpid()}-{secrets.token_hex(4)}"
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0),
+                     0o666)
+    except OSError as e:
+        raise FileProblem(path, _reason(e), "write") from None
+    try:
+        try:
+            if st is not None:
+                try:
+                    os.fchown(fd, st.st_uid, st.st_gid)
+                except (OSError, AttributeError):
+                    pass  # not ours to give away: the new file keeps our owner
+                os.fchmod(fd, stat.S_IMODE(st.st_mode))
+            view = memoryview(data)
+            while view:
+                n = os.write(fd, view)
+                view = view[n:]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, target)
+    except BaseException as e:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(e, OSError):
+            raise FileProblem(path, _reason(e), "write") from None
+        raise
+    try:  # make the rename itself durable
+        dfd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
+    except OSError:
+        pass
+    return notes
