@@ -18,10 +18,11 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import ast as A
 from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
+from .fastparse import parse_fast
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
-new rigid nonrigid independent kill copy merge free joy save load al use edit print show set
+new rigid nonrigid independent kill copy merge purge free joy save load al use edit print show set
 hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
 rpart vtrans construct xpart ypart zpart amove dmove
 """.split())
@@ -204,6 +205,9 @@ class _Build(Transformer):
 
     def merge(self, children):
         return A.Merge(pos=self._p(children[0]))
+
+    def purge(self, children):
+        return A.Purge(pos=self._p(children[0]))
 
     def free(self, children):
         return A.Free(pos=self._p(children[0]))
@@ -423,8 +427,25 @@ def _end_pos(source: Source) -> tuple[int, int]:
 
 
 def parse(text: str, name: str = "<input>") -> A.Program:
-    """Parse PTR text.  Raises :class:`PtrSyntaxError` (never a Lark error)."""
+    """Parse PTR text.  Raises :class:`PtrSyntaxError` (never a Lark error).
+
+    Most texts are read by the hand-written fast path (:mod:`pointing.lang.fastparse`);
+    whatever it is not sure of, and every error, goes to the Lark parser."""
     source = Source(name, text)
+    gc_was_on = gc.isenabled()
+    gc.disable()  # parsing makes many objects and no cycles: the collector only costs (~20%)
+    try:
+        program = parse_fast(text, source, RESERVED)
+    finally:
+        if gc_was_on:
+            gc.enable()
+    if program is not None:
+        return program
+    return parse_lark(text, source)
+
+
+def parse_lark(text: str, source: Source) -> A.Program:
+    """Parse with Lark only (the grammar of record; the fast path is checked against it)."""
     parser = _parser()
     _comments.clear()
     _BUILD.src = source

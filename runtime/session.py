@@ -10,6 +10,12 @@ statement, and the error (with its position and macro call sites) is raised.
 The arm cannot be put back (it moved physically); ARM always shows where it
 really is.
 
+The session talks to its arm only through :class:`~pointing.runtime.arms.base.Manipulator`
+(never asking which arm it has): computer-made motions go through ``move_to_pose`` with the
+session's ``confirm`` callback, the simulated person's queued actions through ``touch_q`` and
+``person_moves_to``, and ``free`` with nothing queued through ``hand_guide`` (waiting on the
+``jog_hook`` that the interpreter supplies).
+
 Lengths in the tree and on the stacks are in the session's unit
 (``set units``, default inches); the arm works in metres.
 """
@@ -33,10 +39,14 @@ from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
                                   construct, is_finite, type_name, unary)
+from pointing.runtime.arms.base import ArmError, Confirm
 
 UNIT_METRES = model_io.UNIT_METRES
 CURSOR_DEPTH = 4
 STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
+
+
+_METHOD: dict[type, str] = {}   # statement class -> the name of the method that runs it
 
 
 class NoArm:
@@ -65,7 +75,6 @@ class _Snapshot:
     units: str
     noise_m: float
     seed: int
-    rng_state: dict
     queue: list
     dirty: bool
 
@@ -84,13 +93,13 @@ class Session:
         self.base_dir = base_dir
         self.view_url: str | None = None
         if arm == "default":
-            from pointing.runtime.arm import Workcell  # Drake is imported only here
+            from pointing.runtime.arms.sim import SimulatedArm  # Drake is imported only here
             meshcat = None
             if view:  # the 3-D view: Drake's Meshcat, served on localhost
                 from pydrake.geometry import Meshcat
                 meshcat = Meshcat()
                 self.view_url = meshcat.web_url()
-            arm = Workcell(scene, meshcat=meshcat)
+            arm = SimulatedArm(scene, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
                 base = arm.base_pose[:3, 3]
@@ -101,16 +110,23 @@ class Session:
         self.units = "inches"
         self.noise_m = 0.0
         self.seed = 0
-        self.rng = np.random.default_rng(0)
+        self._rng = np.random.default_rng(0)
+        self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
+        self._in_statement = False
         self.queue: list[HandAction] = []
         self.table = builtin_table()
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
         self.dirty = False           # changes since the last save/al
         self._tip0 = None
+        # What free/joy wait on when nothing is queued (the interpreter's jog mode, or "press
+        # Enter when the arm is there"): called inside the arm's hand_guide.
         self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
+        # Asked before a computer-made motion of a live arm starts (None: refuse them).
+        self.confirm: Confirm | None = None
         self.edit_hook: Callable[["Session", A.Edit], None] | None = None
         self.after_motion: Callable[[], None] | None = None
+        self._tell_arm_units()
         self.world = initial_world(self._fiducial_xf(), self._arm_xf(), self._pointer_xf())
         w = self.world
         self.node_arm = w.find(["ARM"], w.root)
@@ -126,6 +142,11 @@ class Session:
     def metres(self) -> float:
         """Metres per session length unit."""
         return UNIT_METRES[self.units]
+
+    def _tell_arm_units(self) -> None:
+        """The arm's messages speak the session's length unit."""
+        if self.has_arm:
+            self.arm.set_units(self.units, self.metres)
 
     def _to_trans(self, M) -> Trans:
         """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
@@ -154,6 +175,20 @@ class Session:
         if not self.has_arm:
             return IDENTITY
         return Trans.translation(self._from_si(self.arm.tip_offset))
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The session's random generator (the simulated person's pointing noise).  Inside a
+        statement, its state is saved the first time it is used, so that a failed statement
+        puts it back; statements that never use it do not pay for saving it."""
+        if self._in_statement and self._rng_saved is None:
+            self._rng_saved = (self._rng, self._rng.bit_generator.state)
+        return self._rng
+
+    @rng.setter
+    def rng(self, generator: np.random.Generator) -> None:
+        self.rng  # noqa: B018  (saves the one being replaced, inside a statement)
+        self._rng = generator
 
     def sync_arm(self) -> None:
         """ARM's XF is the manipulator's current location."""
@@ -206,6 +241,7 @@ class Session:
         snap = self._snapshot()
         self._tip0 = None            # the physical pointer before this statement bent it
         self.world.begin()
+        self._rng_saved, self._in_statement = None, True
         try:
             for prim in self.expander.expand(stmt, base_dir):
                 try:
@@ -223,6 +259,8 @@ class Session:
             raise
         else:
             self.world.commit()
+        finally:
+            self._in_statement, self._rng_saved = False, None
 
     def _unbend(self) -> None:
         """Undo a ``hand bend`` of the failed statement: the simulated person's bend is
@@ -235,17 +273,24 @@ class Session:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
                          {k: list(v) for k, v in self.stacks.items()},
                          self.defaults, self.units, self.noise_m, self.seed,
-                         self.rng.bit_generator.state, list(self.queue), self.dirty)
+                         list(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         self.cursors, self.stacks = s.cursors, s.stacks
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
-        self.rng.bit_generator.state = s.rng_state
+        if self._rng_saved is not None:
+            self._rng, state = self._rng_saved
+            self._rng.bit_generator.state = state
         self.queue, self.dirty = s.queue, s.dirty
+        self._tell_arm_units()
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
-        method = getattr(self, "_x_" + type(st).__name__, None)
+        kind = type(st)
+        name = _METHOD.get(kind)
+        if name is None:
+            name = _METHOD[kind] = "_x_" + kind.__name__
+        method = getattr(self, name, None)
         if method is None:  # pragma: no cover - every primitive has a method
             raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
         method(st)
@@ -344,8 +389,14 @@ class Session:
         src = st.source
         if reg in A.CURSORS:
             if reg == "K":
+                if isinstance(src, A.Register) and src.reg == "K" and not src.pop:
+                    # k:←k: pushes K:'s top again: three of them flush all but the most
+                    # recently killed structure (the memo's idiom)
+                    self._push_cursor("K", self.cursor("K"))
+                    return
                 raise PtrRuntimeError("K: is set by kill, not by assignment",
-                                      hint="k:↑ restores the structure killed last")
+                                      hint="k:↑ restores the structure killed last; k:←k: "
+                                           "pushes it again; purge empties K:")
             if isinstance(src, A.Name):
                 node = self.node(src)
             elif isinstance(src, A.Register) and src.reg in A.CURSORS:
@@ -373,6 +424,9 @@ class Session:
             if not stack:
                 raise PtrRuntimeError("K: is empty: nothing has been killed", pos)
             node = stack.pop()
+            if node.alive:  # a second copy pushed by k:←k:, already restored
+                self.out(f"{node.pname} is already restored (K: held it more than once)")
+                return node
             note = self.world.unkill(node)
             if note:
                 self.out(note)
@@ -447,7 +501,12 @@ class Session:
         if isinstance(dest, A.RelLoc):
             self.world.set_xf(node, v)
         else:
-            self.world.set_abs(node, v)
+            moved = self.world.set_abs(node, v)
+            if moved:  # the memo's algorithm moves rigid parents: say so
+                top, between = moved[-1], moved[:-1]
+                via = (" through " + ", ".join(n.pname for n in between)) if between else ""
+                self.out(f"note: {top.pname} moved with {node.pname}, which is rigidly "
+                         f"affixed to it{via}")
         self.dirty = True
 
     # -- statements: the affixment editor -------------------------------------
@@ -481,6 +540,13 @@ class Session:
                         up = up.restore[0] if up.restore else up.dad
                     stack[i] = up or self.world.root
         self.dirty = True
+
+    def _x_Purge(self, st: A.Purge) -> None:
+        """Empty K: for good: the killed structures can no longer be restored."""
+        n = len(self.cursors["K"])
+        self.cursors["K"] = []
+        self.out(f"purged {n} killed structure{'s' if n != 1 else ''}" if n else
+                 "K: was empty")
 
     def _x_Copy(self, st: A.Copy) -> None:
         node = self.node(st.spec) if st.spec is not None else self.cursor("N")
@@ -527,7 +593,8 @@ class Session:
             else:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
-        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm)))
+        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm),
+                                                     confirm=self.confirm))
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -537,15 +604,14 @@ class Session:
         """Call the arm; its ArmError (a plain message) becomes a PtrRuntimeError."""
         try:
             return fn()
-        except Exception as e:
-            if type(e).__name__ == "ArmError":
-                raise PtrRuntimeError(str(e)) from None
-            raise
+        except ArmError as e:
+            raise PtrRuntimeError(str(e)) from None
 
     def _x_Free(self, st) -> None:
         if not self.queue:
             if self.interactive and self.jog_hook is not None:
-                self.jog_hook(self, st)
+                hook = self.jog_hook
+                self._arm_call(lambda: self.arm.hand_guide(lambda: hook(self, st)))
                 self.sync_arm()
                 return
             word = type(st).__name__.lower()
@@ -560,7 +626,7 @@ class Session:
             q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
         else:
             q = action.q
-        self._arm_call(lambda: self.arm.move_to_q(q))
+        self._arm_call(lambda: self.arm.person_moves_to(q))
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -660,6 +726,7 @@ class Session:
             self.world.force_xf(n, xf)
         self.stacks.update(stacks)
         self.units = units
+        self._tell_arm_units()
 
     # -- statements: input/output ----------------------------------------------
     @staticmethod

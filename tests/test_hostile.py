@@ -412,7 +412,8 @@ def test_20000_rotations():
     rot = "*".join(["ROT(Z, 1*DEG)"] * 20000)
     w = read_al(f"FRAME a; a ← FRAME({rot}, NILVEC);")
     t = w.find(["A"], w.root).xf
-    assert abs(t.angles()[0] - (20000 % 360 - 360 if 20000 % 360 > 180 else 20000 % 360)) < 1e-6
+    from pointing.lang.values import rot_z
+    assert np.allclose(t.R, rot_z(20000 % 360), atol=1e-9)
 
 
 def test_long_al_file_through_ptr_al_and_load(tmp_path, monkeypatch, capsys):
