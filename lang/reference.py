@@ -62,13 +62,20 @@ HELP: dict[str, tuple[str, str]] = {
              "pointer tip, or move the joints (degrees, d3 in length units); carried out at the "
              "next free/joy.  hand bend bends the pointer at once."),
     "scene": ("scene — list the scene frames (for hand touch)", "Lists each frame and where it is."),
-    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N",
+    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N / set speed FRACTION",
             "Units convert every location and vector; noise is the pointing noise (one standard "
-            "deviation, length units); seed seeds it."),
+            "deviation, length units); seed seeds it; speed (an extension) is the fraction of the "
+            "arm's maximum speed computer-made motions move at (0 < FRACTION ≤ 1, default 0.1)."),
     "save": ("save FILE / load FILE — the structure at N: to/from a file",
              "save writes the subtree at N: (WORLD for everything); load affixes it independent "
              "under WORLD and pushes N:."),
     "al": ("al [FILE] — AL declarations for the structure at N:", "Without FILE, prints them."),
+    "export": ("export FORMAT [FILE] — the structure at N: as sdf, urdf, directives or tf "
+               "(extension)",
+               "sdf: an SDFormat model of frames; urdf: links and fixed joints; directives: Drake "
+               "model directives (add_frame); tf: a ROS 2 bag of /tf_static (a folder: FILE is "
+               "needed).  Lengths in metres; names as in the AL declarations.  Without FILE, "
+               "prints the text.  See docs/exports.md."),
     "use": ("use FILE — load a library of macro definitions", "Only macro definitions may be in it."),
     "macro": ("macro NAME $p … = stmt; stmt   or   macro NAME $p … (lines) end",
               "Defines a macro; NAME arg … calls it.  $p stands for a number, name or value."),
