@@ -29,7 +29,7 @@ def clip(text: str, n: int = 40) -> str:
 
 
 def _clip_words(message: str) -> str:
-    if len(message) <= MAX_WORD:
+    if not message or len(message) <= MAX_WORD:
         return message
     return _LONG_WORD.sub(lambda m: clip(m.group(0), 60), message)
 

@@ -45,12 +45,17 @@ LIMITS = {
 TMP_MARK = ".ptr-tmp-"
 
 
-class FileProblem(Exception):
-    """A file that cannot be read or written; ``reason`` says why, for a person."""
+class FileProblem(OSError):
+    """A file that cannot be read or written; ``reason`` says why, for a person.  An
+    OSError (its ``strerror`` is the reason), so callers that catch OSError keep working."""
 
     def __init__(self, path, reason: str, verb: str = "read"):
-        self.path, self.reason, self.verb = str(path), reason, verb
         super().__init__(f"cannot {verb} {path}: {reason}")
+        self.path, self.reason, self.verb = str(path), reason, verb
+        self.strerror = reason
+
+    def __str__(self) -> str:
+        return f"cannot {self.verb} {self.path}: {self.reason}"
 
 
 def check_name(path) -> int | None:
@@ -221,6 +226,8 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0),
                      0o666)
+    except FileNotFoundError:
+        raise FileProblem(path, f"no such folder {folder}", "write") from None
     except OSError as e:
         raise FileProblem(path, _reason(e), "write") from None
     try:

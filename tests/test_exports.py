@@ -449,7 +449,7 @@ def test_bad_exports_in_a_session_change_nothing(run, tmp_path):
     e = run.fails("export tf")
     assert "ROS 2 bag" in e.message and "folder" in e.message
     e = run.fails(f"export sdf {tmp_path / 'missing' / 'x.sdf'}")
-    assert e.message.startswith("cannot write") and "No such file" in e.message
+    assert e.message.startswith("cannot write") and "no such folder" in e.message  # lang/fileio words it
     e = run.fails(f"export tf {tmp_path / 'missing' / 'bag'}")
     assert e.message.startswith("cannot write")
     run("n:←arm")
