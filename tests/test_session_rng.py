@@ -13,7 +13,7 @@ from pointing.runtime.session import Session
 
 
 def _session(arm):
-    arm.move_to_q(arm.home_q)
+    arm.person_moves_to(arm.home_q)
     s = Session(arm=arm, out=lambda text: None)
     for stmt in parse("set noise 0.05; set seed 3").statements:
         s.run(stmt)
