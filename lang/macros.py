@@ -42,11 +42,12 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import ast as A
-from .errors import PtrError, PtrNameError, PtrSyntaxError
+from . import fileio
+from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .numbers import fmt_number
 
-__all__ = ["MacroTable", "Expander", "builtin_table", "library_folder"]
+__all__ = ["MacroTable", "Expander", "builtin_table", "library_folder", "find_library"]
 
 LIBRARY_PACKAGE = "pointing.lang.library"
 MAX_DEPTH = 100            # macros calling macros, this deep at most
@@ -238,6 +239,12 @@ class _Subst:
             if kind == FRAME:
                 return arg.text.lower()
             if kind == PATH:
+                bad = fileio.check_name(arg.text)
+                if bad is not None:  # the argument's text starts after its opening quote
+                    raise PtrError("a file name cannot hold a NUL character",
+                                   Pos(arg.pos.source, arg.pos.line, arg.pos.col + 1 + bad),
+                                   via=self.call.via, hint=f"${p.name.lower()} is a file name "
+                                                           f"(used at {p.pos})")
                 return arg.text
         elif isinstance(arg, A.Param):  # a top-level call given $x: no macro to take it from
             raise PtrError(f"${arg.name.lower()} is a macro parameter, outside a macro", arg.pos,
@@ -377,14 +384,14 @@ class Expander:
         places, found = [], []
         if p.is_absolute():
             places.append(str(p.parent))
-            if p.is_file():
+            if _present(p):
                 found.append((str(p.resolve()), str(p), p))
             return places, found
         dirs = [base_dir if base_dir is not None else Path.cwd()] + list(self.search_path)
         for d in dirs:
             places.append(str(d))
             q = Path(d) / p
-            if q.is_file():
+            if _present(q):
                 found.append((str(q.resolve()), str(q), q))
         places.append("the built-in library")
         lib = library_folder()
@@ -410,10 +417,16 @@ class Expander:
         if key in self._loaded:
             return
         try:
-            text = f.read_bytes().decode("utf-8")
+            if isinstance(f, Path):  # a regular file, no larger than a script may be
+                text = fileio.read_bytes(f, "script").decode("utf-8")
+            else:  # the built-in library, inside the package
+                text = f.read_bytes().decode("utf-8")
         except UnicodeDecodeError as e:
             raise PtrError(f"cannot read the library {shown}: it is not UTF-8 text "
                            f"(byte {e.start})", use.pos, via=use.via) from None
+        except fileio.FileProblem as e:
+            raise PtrError(f"cannot read the library {shown}: {e.reason}", use.pos,
+                           via=use.via) from None
         except OSError as e:
             raise PtrError(f"cannot read the library {shown}: {e.strerror or e}", use.pos,
                            via=use.via) from None
@@ -491,5 +504,20 @@ class Expander:
                             via=call.via, hint=hint)
 
 
+def _present(p: Path) -> bool:
+    """A library file is there (a FIFO or a device is found too, and refused when read)."""
+    try:
+        return p.exists() and not p.is_dir()
+    except (OSError, ValueError):
+        return False
+
+
 def _article(what: str) -> str:
     return ("an " if what[:1] in "aeiou" else "a ") + what
+
+
+def find_library(rel: str, base_dir: Path | None, search_path: Sequence[Path] = ()):
+    """Where ``use rel`` finds its library (a Path, or a Traversable of the built-in
+    library), searched as the expander searches; None if nowhere."""
+    _, found = Expander(MacroTable(), search_path)._candidates(rel, base_dir)
+    return found[0][2] if found else None

@@ -5,6 +5,8 @@
     ptr check FILE…           parse, expand and check scripts (no Drake)
     ptr fmt FILE…             print scripts in canonical form (no Drake)
     ptr al MODEL              compile a saved model (.json) or AL file to AL (no Drake)
+    ptr lsp                   the language server for editors, over stdio (no Drake)
+    ptr doc LIB.ptr…          a Markdown reference of libraries' macros (no Drake)
     ptr export MODEL --to F   export a saved model or AL file as sdf, urdf, directives or tf (no Drake)
 
 Drake is imported only by the commands that need the arm (run, repl).
@@ -69,6 +71,20 @@ def _parser() -> argparse.ArgumentParser:
                    help="length unit of the output (default: the model's)")
     a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
 
+    ls = sub.add_parser("lsp", help="the language server for editors (stdio)",
+                        description="A Language Server Protocol server for .ptr files on "
+                                    "standard input and output: diagnostics, completion, hover, "
+                                    "definitions, references, symbols, formatting. Needs the "
+                                    "extra pointing[lsp] (pygls). See docs/editors.md.")
+    ls.add_argument("--stdio", action="store_true", help="talk over stdio (the default; "
+                                                         "accepted because editors pass it)")
+
+    d = sub.add_parser("doc", help="a Markdown reference of libraries' macros",
+                       description="Write a Markdown reference of the macros of each library: "
+                                   "signature, leading comment, where defined, what it calls.")
+    d.add_argument("files", nargs="+", metavar="LIB.ptr")
+    d.add_argument("-o", "--output", metavar="OUT.md", help="write here instead of standard output")
+
     x = sub.add_parser("export", help="export a saved model or AL file (SDFormat, URDF, Drake "
                                       "model directives, a ROS 2 /tf_static bag)",
                        description="Export a saved model (.json) or AL file without Drake: "
@@ -120,6 +136,11 @@ def main(argv: list[str] | None = None) -> int:
                            stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "al":
             return _cmd_al(args)
+        if cmd == "lsp":
+            return _cmd_lsp()
+        if cmd == "doc":
+            from pointing.lang.libdoc import cmd_doc
+            return cmd_doc(args.files, output=args.output, stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "export":
             return _cmd_export(args)
         if cmd == "run":
@@ -135,8 +156,17 @@ def main(argv: list[str] | None = None) -> int:
     return 2
 
 
+def _cmd_lsp() -> int:
+    try:
+        from pointing.runtime.lsp import main as lsp_main
+    except ImportError as e:  # pygls missing: the message names the extra pointing[lsp]
+        print(f"ptr lsp: error: {e}", file=sys.stderr)
+        return 2
+    return lsp_main()
+
+
 def _cmd_al(args) -> int:
-    from pointing.lang import model_io
+    from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
     from pointing.lang.errors import PtrError
     path = Path(args.model)
@@ -144,9 +174,9 @@ def _cmd_al(args) -> int:
         if path.suffix.lower() == ".al":
             from pointing.lang.al_reader import read_al
             try:
-                text = path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as e:
-                print(f"ptr al: cannot read {path}: {getattr(e, 'strerror', None) or e}", file=sys.stderr)
+                text = fileio.read_text(path, "al")
+            except fileio.FileProblem as e:
+                print(f"ptr al: {e}", file=sys.stderr)
                 return 2
             units = args.units or "inches"
             world = read_al(text, str(path), units=units)
@@ -154,9 +184,12 @@ def _cmd_al(args) -> int:
         else:
             world, root, units = model_io.load(path)
             if args.units:
-                model_io.convert_units(world, units, args.units)
+                model_io.convert_units(world, units, args.units, str(path))
                 units = args.units
         out = compile_al(world, root, units=units, include_system=args.system)
+    except model_io.UnreadableModel as e:
+        print(f"ptr al: {e}", file=sys.stderr)
+        return 2
     except model_io.ModelFileError as e:
         print(f"ptr al: error: {e}", file=sys.stderr)
         return 1
@@ -165,9 +198,10 @@ def _cmd_al(args) -> int:
         return 1
     if args.output:
         try:
-            model_io.write_atomic(args.output, out)
-        except OSError as e:
-            print(f"ptr al: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+            for note in model_io.write_atomic(args.output, out):
+                print(f"ptr al: warning: {note}", file=sys.stderr)
+        except fileio.FileProblem as e:
+            print(f"ptr al: {e}", file=sys.stderr)
             return 2
     else:
         sys.stdout.write(out)
