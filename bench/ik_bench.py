@@ -1,4 +1,5 @@
-"""Inverse kinematics: ours (``SimulatedArm.solve_ik``) beside Drake's ``InverseKinematics`` + SNOPT.
+"""Inverse kinematics: ours (``SimulatedArm.solve_ik``) beside roboticstoolbox's C++ ``ik_LM``
+and Drake's ``InverseKinematics`` + SNOPT; forward kinematics beside roboticstoolbox's.
 
 Targets: ARM (DH frame 6, the body frame ``link6`` of the model instance ``stanford_arm``) at
 the forward kinematics of random joint values inside the limits (reachable by construction;
@@ -17,6 +18,11 @@ the joint limits as bounds, from the same seed and with no restarts:
 * costs: ``AddPositionCost`` (weight I, per m²) and ``AddOrientationCost`` (weight 1), no
   constraints: SNOPT minimises the pose error.
 
+roboticstoolbox-python (the ``bench`` extra) is the peer: ``models.DH.Stanford().ets()`` with
+``tz(0.263)`` appended (the tool, which its ETS leaves out; then its FK equals ours to 1e-16),
+our joint limits as its ``qlim``, and ``ik_LM(target in the base frame, q0=seed, tol=1e-16)``:
+its ``tol`` bounds the squared residual, and its default 1e-6 verifies on almost no pose.
+
 A solve counts as a success only if it is verified: the plant's FK of the joints is within
 2.54e-8 m and 1e-4° of the target, and the joints are inside the limits.  Times are wall
 times of the whole call (for Drake: building the program and solving; the solve alone is kept
@@ -33,6 +39,9 @@ from .common import Figure, clock, median, percentile
 POS_TOL = 1e-6 * 0.0254          # m
 ANG_TOL_DEG = 1e-4               # degrees
 SNOPT_TOL = 1e-8
+RTB_TOL = 1e-16                  # ik_LM's tol (on the squared residual)
+IK_TARGET_US = 30.0              # our median, µs a verified solve
+PEER_RATIO = 2.5                 # ik_LM's median over ours, at least
 NEAR_REV = math.radians(5.0)     # rad, one sigma
 NEAR_PRI = 0.02                  # m, one sigma
 
@@ -82,7 +91,70 @@ class _Drake:
         return result.GetSolution(ik.q()), bool(result.is_success()), t_solve
 
 
+class _Rtb:
+    """roboticstoolbox's Stanford arm, as the peer (None if it is not installed)."""
+
+    def __init__(self, lo, hi):
+        import roboticstoolbox as rtb
+
+        self.ets = rtb.models.DH.Stanford().ets() * rtb.ET.tz(0.263)
+        self.ets.qlim = np.vstack([lo, hi])
+
+    def solve(self, T_B: np.ndarray, seed: np.ndarray):
+        sol = self.ets.ik_LM(T_B, q0=seed, tol=RTB_TOL)
+        return np.array(sol.q, dtype=float), bool(sol.success)
+
+    def fk(self, q):
+        return self.ets.eval(q)
+
+
+def _peer(lo, hi, log):
+    try:
+        return _Rtb(lo, hi)
+    except ImportError:
+        log("  roboticstoolbox-python is not installed (pip install -e '.[bench]'): no peer")
+        return None
+
+
+def _per_call(fn, args_list, repeats=5) -> float:
+    """Median over `repeats` of the mean time of one call over `args_list` (seconds)."""
+    times = []
+    for _ in range(repeats):
+        t = clock()
+        for a in args_list:
+            fn(a)
+        times.append((clock() - t) / len(args_list))
+    return median(times)
+
+
+def fk(quick: bool, log, cell, peer) -> list[Figure]:
+    from pointing.runtime import kinematics as K
+
+    lo, hi = cell.joint_limits
+    rng = np.random.default_rng(9)
+    qs = [rng.uniform(lo, hi) for _ in range(200 if quick else 2000)]
+    for q in qs[:20]:
+        if peer is not None:
+            assert np.abs(peer.fk(q) - K.dh_forward(q)).max() < 1e-12
+    ours = _per_call(K.dh_forward, qs)
+    plant = _per_call(cell.arm_pose, qs[:200])
+    figs = []
+    if peer is not None:
+        theirs = _per_call(peer.fk, qs)
+        log(f"  FK: dh_forward {ours * 1e6:.2f} µs, roboticstoolbox ETS.eval {theirs * 1e6:.2f} µs, "
+            f"the Drake plant {plant * 1e6:.2f} µs")
+        figs.append(Figure("ik", "FK dh_forward (µs)", ours * 1e6, "µs", ("<=", theirs * 1e6),
+                           fmt="{:.2f}", shown_target=f"<= {theirs * 1e6:.2f} (roboticstoolbox)"))
+    else:
+        figs.append(Figure("ik", "FK dh_forward (µs)", ours * 1e6, "µs", None, fmt="{:.2f}",
+                           shown_target="(no peer installed)"))
+    figs.append(Figure("ik", "FK, the Drake plant (µs)", plant * 1e6, "µs", None, fmt="{:.2f}",
+                       shown_target="(reference)"))
+    return figs
+
+
 def ik(quick: bool, log) -> list[Figure]:
+    from pointing.runtime import kinematics as K
     from pointing.runtime.arms.sim import ArmError, SimulatedArm
 
     n = 50 if quick else 500
@@ -91,6 +163,8 @@ def ik(quick: bool, log) -> list[Figure]:
     log(f"  SimulatedArm() built in {clock() - t:.2f} s")
     drake = _Drake(cell)
     lo, hi = cell.joint_limits
+    peer = _peer(lo, hi, log)
+    X_BW = np.linalg.inv(cell.base_pose)
     rng = np.random.default_rng(500)
 
     def verified(q, T) -> tuple[bool, float, float]:
@@ -108,9 +182,11 @@ def ik(quick: bool, log) -> list[Figure]:
     cell.solve_ik(T0, seed=q0)
     for kind in ("constraints", "costs"):
         drake.solve(T0, q0, kind)
+    if peer is not None:
+        peer.solve(X_BW @ T0, q0)
 
-    solvers = ("ours", "drake-constraints", "drake-costs")
-    figs = []
+    solvers = ("ours", "rtb", "drake-constraints", "drake-costs")
+    figs = fk(quick, log, cell, peer)
     for mode in ("near", "far"):
         rec = {s: {"t": [], "ok": 0, "reported": 0, "solve_t": [], "pos": [], "ang": [],
                    "good": []} for s in solvers}
@@ -139,6 +215,22 @@ def ik(quick: bool, log) -> list[Figure]:
             r["good"].append(good)
             r["pos"].append(ep)
             r["ang"].append(ea)
+            every = K.stanford_ik(X_BW @ T, seed, lo, hi)    # all the closed-form solutions
+            r.setdefault("nearest", 0)
+            r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
+            # roboticstoolbox's ik_LM
+            if peer is not None:
+                t = clock()
+                qr, success = peer.solve(X_BW @ T, seed)
+                dt = clock() - t
+                r = rec["rtb"]
+                r["t"].append(dt)
+                r["reported"] += success
+                good, ep, ea = verified(qr, T)
+                r["ok"] += good
+                r["good"].append(good)
+                r["pos"].append(ep)
+                r["ang"].append(ea)
             # Drake, both ways
             for kind in ("constraints", "costs"):
                 t = clock()
@@ -155,6 +247,8 @@ def ik(quick: bool, log) -> list[Figure]:
                 r["ang"].append(ea)
         for s in solvers:
             r = rec[s]
+            if not r["t"]:
+                continue
             r["median_ms"] = median(r["t"]) * 1e3
             r["p90_ms"] = percentile(r["t"], 90) * 1e3
             r["median_pos_err_m"] = median(r["pos"])
@@ -180,18 +274,28 @@ def ik(quick: bool, log) -> list[Figure]:
                     "ik", f"IK {mode} seed, ours on the targets Drake {kind} solved: median (ms)",
                     pair["ours_median_ms"], "ms", None, fmt="{:.2f}",
                     shown_target=f"(Drake {pair['drake_median_ms']:.2f}, same {len(both)})"))
-        best_ok = max(d["ok"] for d in dr)
-        # the Drake run to beat on time: the one that solved more (ties: the faster)
-        best = max(dr, key=lambda d: (d["ok"], -d["median_ms"]))
-        bname = "constraints" if best is dr[0] else "costs"
         fmt_n = "{:,.0f}/" + f"{n:,}"
-        figs.append(Figure("ik", f"IK {mode} seed, ours: solved", ours["ok"], "", (">=", best_ok),
-                           fmt=fmt_n, shown_target=f">= {best_ok}/{n} (best Drake)",
+        figs.append(Figure("ik", f"IK {mode} seed, ours: solved", ours["ok"], "", (">=", n),
+                           fmt=fmt_n, shown_target=f">= {n}/{n} (every target is reachable)",
                            extra={k: v for k, v in ours.items() if k not in ("pos", "ang", "good")}))
-        for key, word in (("median_ms", "median"), ("p90_ms", "90th pct")):
-            figs.append(Figure("ik", f"IK {mode} seed, ours: {word} (ms)", ours[key], "ms",
-                               ("<", best[key]), fmt="{:.2f}",
-                               shown_target=f"< {best[key]:.2f} (Drake {bname})"))
+        figs.append(Figure("ik", f"IK {mode} seed, ours: the seed's nearest solution", ours["nearest"],
+                           "", (">=", n), fmt=fmt_n, shown_target=f">= {n}/{n}"))
+        us = ours["median_ms"] * 1e3
+        figs.append(Figure("ik", f"IK {mode} seed, ours: median (µs)", us, "µs",
+                           ("<=", IK_TARGET_US), fmt="{:.1f}",
+                           shown_target=f"<= {IK_TARGET_US:.0f} (90th pct {ours['p90_ms'] * 1e3:.1f})"))
+        rt = rec["rtb"]
+        if rt["t"]:
+            ratio = rt["median_ms"] / ours["median_ms"]
+            figs.append(Figure("ik", f"IK {mode} seed, roboticstoolbox ik_LM: solved", rt["ok"], "",
+                               None, fmt=fmt_n, shown_target=f"(said success {rt['reported']})",
+                               extra={k: v for k, v in rt.items() if k not in ("pos", "ang", "good")}))
+            figs.append(Figure("ik", f"IK {mode} seed, roboticstoolbox ik_LM: median (µs)",
+                               rt["median_ms"] * 1e3, "µs", None, fmt="{:.1f}",
+                               shown_target=f"(90th pct {rt['p90_ms'] * 1e3:.1f})"))
+            figs.append(Figure("ik", f"IK {mode} seed, ik_LM median / ours (ratio)", ratio, "",
+                               (">=", PEER_RATIO), fmt="{:.2f}",
+                               shown_target=f">= {PEER_RATIO} (the peer in the same run)"))
         for kind, d in zip(("constraints", "costs"), dr):
             extra = {k: v for k, v in d.items() if k not in ("pos", "ang", "good")}
             extra["solve_median_ms"] = median(d["solve_t"]) * 1e3

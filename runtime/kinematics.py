@@ -16,7 +16,8 @@ __all__ = [
     "rot_log", "rot_axis", "rot_between", "pose_error", "wrap",
     "DH_D", "DH_A", "DH_ALPHA", "DH_THETA3", "PRISMATIC", "REVOLUTE", "STANFORD_WEIGHT",
     "dh_transforms", "dh_forward", "stanford_jacobian", "stanford_ik", "stanford_newton",
-    "stanford_dls",
+    "stanford_dls", "stanford_fk", "dh_forward_fast", "stanford_fk_error",
+    "stanford_solutions", "stanford_solve",
 ]
 
 INCH = 0.0254  # metres, exactly
@@ -117,8 +118,9 @@ def dh_transforms(q: Sequence[float]) -> list[np.ndarray]:
 
 
 def dh_forward(q: Sequence[float]) -> np.ndarray:
-    """DH frame 6 (ARM) in the base frame at joints `q`."""
-    return dh_transforms(q)[6]
+    """DH frame 6 (ARM) in the base frame at joints `q` (:func:`stanford_fk`, the product
+    of the DH matrices multiplied out; a test checks it against :func:`dh_transforms`)."""
+    return dh_forward_fast(q)
 
 
 def stanford_jacobian(frames: list[np.ndarray]) -> np.ndarray:
@@ -241,3 +243,135 @@ def stanford_dls(target_B: np.ndarray, q0: np.ndarray, lower: np.ndarray, upper:
         best = (np_, no)
     ok = np_ < IK_POS_TOL / 10 and no < IK_ROT_TOL / 10
     return q, ok, best
+
+
+# --- The same, on plain floats: the fast path of every solve (no numpy in the loops) ----------
+_D1, _D2, _A3, _D6 = (float(DH_D[0]), float(DH_D[1]), float(DH_A[2]), float(DH_D[5]))
+_E = _D2 - _A3        # sideways offset of the wrist centre from the boom's plane
+_WEIGHT = tuple(float(w) for w in STANFORD_WEIGHT)
+_ROT_F = 2.0 * math.sqrt(2.0) * math.sin(IK_ROT_TOL / 2.0)   # |ΔR|_F of a turn of IK_ROT_TOL
+
+
+def stanford_fk(q: Sequence[float]) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """DH frame 6 in the base frame at joints `q`, as (R row by row, 9 floats; p, 3 floats).
+
+    The product of the six DH matrices of the Stanford table multiplied out by hand (the
+    zeros and ±1 of α = ±90° left out): the same frame as :func:`dh_forward`, which a test
+    checks to 1e-15, and the Drake plant to 1e-12."""
+    q1, q2, d3, q4, q5, q6 = q
+    c1, s1, c2, s2 = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
+    c4, s4, c5, s5 = math.cos(q4), math.sin(q4), math.cos(q5), math.sin(q5)
+    c6, s6 = math.cos(q6), math.sin(q6)
+    # frame 3's axes (X3, Y3, Z3) and origin
+    x3 = (s1, -c1, 0.0)
+    y3 = (c2 * c1, c2 * s1, -s2)
+    z3 = (s2 * c1, s2 * s1, c2)
+    p = (_E * -s1 + d3 * z3[0], _E * c1 + d3 * z3[1], _D1 + d3 * z3[2])
+    # joint 4 (α = -90°): X = c4 X3 + s4 Y3, Y = -Z3, Z = -s4 X3 + c4 Y3
+    x4 = (c4 * x3[0] + s4 * y3[0], c4 * x3[1] + s4 * y3[1], c4 * x3[2] + s4 * y3[2])
+    y4 = (-z3[0], -z3[1], -z3[2])
+    z4 = (c4 * y3[0] - s4 * x3[0], c4 * y3[1] - s4 * x3[1], c4 * y3[2] - s4 * x3[2])
+    # joint 5 (α = +90°): X = c5 X4 + s5 Y4, Y = Z4, Z = s5 X4 - c5 Y4
+    x5 = (c5 * x4[0] + s5 * y4[0], c5 * x4[1] + s5 * y4[1], c5 * x4[2] + s5 * y4[2])
+    z6 = (s5 * x4[0] - c5 * y4[0], s5 * x4[1] - c5 * y4[1], s5 * x4[2] - c5 * y4[2])
+    # joint 6 (α = 0): X = c6 X5 + s6 Y5, Y = -s6 X5 + c6 Y5 (Y5 = Z4), Z = Z5; p += d6 Z
+    x6 = (c6 * x5[0] + s6 * z4[0], c6 * x5[1] + s6 * z4[1], c6 * x5[2] + s6 * z4[2])
+    y6 = (c6 * z4[0] - s6 * x5[0], c6 * z4[1] - s6 * x5[1], c6 * z4[2] - s6 * x5[2])
+    R = (x6[0], y6[0], z6[0], x6[1], y6[1], z6[1], x6[2], y6[2], z6[2])
+    return R, (p[0] + _D6 * z6[0], p[1] + _D6 * z6[1], p[2] + _D6 * z6[2])
+
+
+def dh_forward_fast(q: Sequence[float]) -> np.ndarray:
+    """:func:`dh_forward` from :func:`stanford_fk` (a 4x4 array)."""
+    R, p = stanford_fk(q)
+    return np.array(((R[0], R[1], R[2], p[0]), (R[3], R[4], R[5], p[1]),
+                     (R[6], R[7], R[8], p[2]), (0.0, 0.0, 0.0, 1.0)))
+
+
+def stanford_fk_error(q, R6: Sequence[float], o6: Sequence[float]) -> tuple[float, float]:
+    """(position error in m, rotation error in rad) of :func:`stanford_fk` at `q` from the
+    pose (R6 row by row, o6).  The angle is exact: 2·asin(|ΔR|_F / (2√2))."""
+    R, p = stanford_fk(q)
+    ep = math.dist(p, o6)
+    f = math.dist(R, R6)
+    return ep, 2.0 * math.asin(min(1.0, f / (2.0 * math.sqrt(2.0))))
+
+
+def stanford_solutions(R6: Sequence[float], o6: Sequence[float], seed: Sequence[float],
+                       lower: Sequence[float], upper: Sequence[float],
+                       with_limits: bool = True) -> list[list[float]]:
+    """The closed-form solutions for DH frame 6 at (R6 row by row, o6) in the base frame, in
+    plain floats, nearest `seed` first (weighted by STANFORD_WEIGHT); only those inside
+    [lower, upper] (clipped to them) unless `with_limits` is False.  The geometry of
+    :func:`stanford_ik`, without its Newton steps: the closed form is exact to rounding."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R6
+    pwx, pwy, pwz = o6[0] - _D6 * r02, o6[1] - _D6 * r12, o6[2] - _D6 * r22
+    rho = math.hypot(pwx, pwy)
+    if rho < _E:
+        return []
+    phi = math.atan2(pwy, pwx)
+    beta = math.asin(min(1.0, _E / rho))
+    out = []
+    for th1 in (wrap(phi - beta), wrap(phi - math.pi + beta)):
+        c1, s1 = math.cos(th1), math.sin(th1)
+        vx, vy, vz = pwx + _E * s1, pwy - _E * c1, pwz - _D1
+        d3 = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if d3 < 1e-9:
+            continue
+        th2 = math.atan2(vx * c1 + vy * s1, vz)
+        c2, s2 = math.cos(th2), math.sin(th2)
+        # W = R3ᵀ·R6 = Rz(θ4)·Ry(θ5)·Rz(θ6), with R3's columns X3 = (s1, -c1, 0),
+        # Y3 = (c2c1, c2s1, -s2), Z3 = (s2c1, s2s1, c2)
+        w02 = s1 * r02 - c1 * r12
+        w12 = c2 * c1 * r02 + c2 * s1 * r12 - s2 * r22
+        w22 = s2 * c1 * r02 + s2 * s1 * r12 + c2 * r22
+        s5 = math.hypot(w02, w12)
+        if s5 < 1e-10:
+            if w22 < 0:
+                continue  # θ5 = ±180°: far outside any wrist's range
+            w00 = s1 * r00 - c1 * r10
+            w10 = c2 * c1 * r00 + c2 * s1 * r10 - s2 * r20
+            total = math.atan2(w10, w00)
+            wrists = []
+            for th4 in (min(max(seed[3], lower[3]), upper[3]), wrap(total / 2)):
+                wrists.append((th4, 0.0, wrap(total - th4)))
+        else:
+            w20 = s2 * c1 * r00 + s2 * s1 * r10 + c2 * r20
+            w21 = s2 * c1 * r01 + s2 * s1 * r11 + c2 * r21
+            th5 = math.atan2(s5, w22)
+            th4 = math.atan2(w12, w02)
+            th6 = math.atan2(w21, -w20)
+            wrists = [(th4, th5, th6), (wrap(th4 + math.pi), -th5, wrap(th6 + math.pi))]
+        for th4, th5, th6 in wrists:
+            q = [th1, th2, d3, th4, th5, th6]
+            if with_limits:
+                if any(v < lo - 1e-10 or v > hi + 1e-10 for v, lo, hi in zip(q, lower, upper)):
+                    continue
+                q = [min(max(v, lo), hi) for v, lo, hi in zip(q, lower, upper)]
+            out.append(q)
+    if len(out) > 1:
+        out.sort(key=lambda q: sum((w * (a - b)) ** 2 for w, a, b in zip(_WEIGHT, q, seed)))
+    return out
+
+
+def stanford_solve(target_B: np.ndarray, seed: Sequence[float], lower: Sequence[float],
+                   upper: Sequence[float]) -> np.ndarray | None:
+    """The closed-form solution nearest `seed` that is inside the limits and verified, by
+    :func:`stanford_fk`, within IK_POS_TOL and IK_ROT_TOL of `target_B` (base frame); None
+    if there is none (then the caller tries damped least squares).  About 20 µs."""
+    M = target_B.tolist()
+    R6 = (*M[0][:3], *M[1][:3], *M[2][:3])
+    o6 = (M[0][3], M[1][3], M[2][3])
+    seed, lower, upper = (v.tolist() if hasattr(v, "tolist") else list(v)
+                          for v in (seed, lower, upper))
+    for q in stanford_solutions(R6, o6, seed, lower, upper):
+        ep, eo = stanford_fk_error(q, R6, o6)
+        if ep <= IK_POS_TOL and eo <= IK_ROT_TOL:
+            return np.array(q)
+        polished = stanford_newton(np.array(q), target_B)   # rounding near a singularity
+        if polished is not None and all(lo <= v <= hi for v, lo, hi in
+                                        zip(polished.tolist(), lower, upper)):
+            ep, eo = stanford_fk_error(polished.tolist(), R6, o6)
+            if ep <= IK_POS_TOL and eo <= IK_ROT_TOL:
+                return polished
+    return None

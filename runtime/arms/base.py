@@ -28,6 +28,7 @@ Conventions, for every implementation:
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -66,6 +67,17 @@ def as_vector(value, n: int, what: str) -> np.ndarray:
 
 def as_pose(value, what: str = "the target pose") -> np.ndarray:
     """A checked 4x4 rigid transform (rotation re-orthonormalised if it is off by < 1e-6)."""
+    if type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == np.float64:
+        # The common case, on plain floats (4 µs instead of 20): a pose that is already
+        # rigid to rounding is returned as it is (a copy).
+        m = value.tolist()
+        if m[3] == [0.0, 0.0, 0.0, 1.0] and all(map(math.isfinite, m[0] + m[1] + m[2])):
+            (a, b, c, _), (d, e, f, _), (g, h, i, _) = m[0], m[1], m[2]
+            off = max(abs(a * a + d * d + g * g - 1.0), abs(b * b + e * e + h * h - 1.0),
+                      abs(c * c + f * f + i * i - 1.0), abs(a * b + d * e + g * h),
+                      abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
+            if off <= 4e-16 and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0:
+                return value.copy()
     try:
         T = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -75,12 +87,14 @@ def as_pose(value, what: str = "the target pose") -> np.ndarray:
     if np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > 1e-9:
         raise ArmError(f"{what} must have bottom row 0 0 0 1", "input")
     R = T[:3, :3]
-    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+    off = np.max(np.abs(R.T @ R - np.eye(3)))
+    if off > 1e-6 or np.linalg.det(R) < 0:
         raise ArmError(f"{what} is not a rigid transform (its rotation is not orthonormal)",
                        "input")
-    U, _, Vt = np.linalg.svd(R)
     T = T.copy()
-    T[:3, :3] = U @ Vt
+    if off > 4e-16:   # orthonormal to rounding already: the SVD would change nothing that counts
+        U, _, Vt = np.linalg.svd(R)
+        T[:3, :3] = U @ Vt
     T[3] = [0.0, 0.0, 0.0, 1.0]
     return T
 

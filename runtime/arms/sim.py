@@ -412,7 +412,7 @@ class SimulatedArm(Manipulator):
     def solve_ik(self, target_pose, seed=None) -> np.ndarray:
         """Joints that put ARM at `target_pose` (4x4, world), inside the limits.
 
-        The closed-form solution nearest `seed` (default: the current joints), Newton-polished;
+        The closed-form solution nearest `seed` (default: the current joints) inside the limits;
         if there is none, damped least squares on the Jacobian from the seed, then seeded
         random restarts.
         Accurate to 1e-6 inch and 1e-4 degree.  ArmError("unreachable: ...") otherwise.
@@ -420,23 +420,23 @@ class SimulatedArm(Manipulator):
         target = as_pose(target_pose)
         seed = self._q if seed is None else self._joints(seed, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
-        # The closed-form solutions first (about 0.35 ms, nearest the seed first); damped
-        # least squares and restarts only if there are none (singular or odd targets).
-        sols = self._analytic(target, seed)
-        if sols:
-            q, ok, best = sols[0], True, (0.0, 0.0)
-        else:
-            target_B = self._X_BW @ target
-            q, ok, best = K.stanford_dls(target_B, seed, self._lower, self._upper, 40)
-            if not ok:
-                rng = np.random.default_rng(274)
-                for _ in range(12):
-                    start = rng.uniform(self._lower, self._upper)
-                    q2, ok, err = K.stanford_dls(target_B, start, self._lower, self._upper, 40)
-                    if ok:
-                        q = q2
-                        break
-                    best = min(best, err)
+        target_B = self._X_BW @ target
+        # The closed-form solution nearest the seed, verified by the DH forward kinematics
+        # (equal to the plant's to 1e-12, tests/test_kinematics_fast.py): about 20 µs.
+        q = K.stanford_solve(target_B, seed, self._lower, self._upper)
+        if q is not None:
+            return q
+        # Damped least squares and restarts only if there is none (singular or odd targets).
+        q, ok, best = K.stanford_dls(target_B, seed, self._lower, self._upper, 40)
+        if not ok:
+            rng = np.random.default_rng(274)
+            for _ in range(12):
+                start = rng.uniform(self._lower, self._upper)
+                q2, ok, err = K.stanford_dls(target_B, start, self._lower, self._upper, 40)
+                if ok:
+                    q = q2
+                    break
+                best = min(best, err)
         if not ok:
             raise ArmError(self._unreachable_text(target, best), "unreachable")
         # Verify against the plant itself.
