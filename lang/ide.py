@@ -29,6 +29,7 @@ import os
 import re
 import textwrap
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Iterable, Sequence
 
@@ -39,7 +40,7 @@ from .lexer import Tok, tokenize
 from .lexicon import lexicon
 from .macros import builtin_table, find_library, library_folder
 from .parser import SETTINGS
-from .recover import LineIndex, Recovered, Span, parse_all, statements
+from .recover import IncrementalParser, LineIndex, Recovered, Span, parse_all, statements
 from .reference import REGISTERS, describe
 
 __all__ = ["Range", "Location", "Diagnostic", "Completion", "Hover", "Symbol", "MacroSite",
@@ -115,15 +116,23 @@ class MacroSite:
 
 @dataclass
 class _File:
-    """A parsed file: a document or a library."""
+    """A parsed file: a document or a library.  Its statements' spans and its macros
+    are found when first asked for (diagnostics need neither)."""
     name: str
     text: str
     recovered: Recovered
     lines: LineIndex
-    spans: list
-    macros: list            # MacroSite, in the order of the file
     uses: list              # (A.Use, resolved file name or None)
     builtin: bool = False
+
+    @cached_property
+    def spans(self) -> list:
+        return statements(self.text)
+
+    @cached_property
+    def macros(self) -> list:
+        """MacroSite, in the order of the file."""
+        return _macro_sites(self)
 
 
 @dataclass
@@ -179,34 +188,28 @@ def _builtin_file() -> _File:
         f = _file(str(found), "", builtin=True)
     if not f.builtin:
         f.builtin = True
-        f.macros = [_replace_builtin(m) for m in f.macros]
+        f.__dict__.pop("macros", None)  # found again, as built-in ones
     return f
 
 
-def _replace_builtin(m: MacroSite) -> MacroSite:
-    return MacroSite(m.name, m.params, m.file, m.name_range, m.range, m.doc, True, m.offset,
-                     m.mdef)
-
-
-def _file(name: str, text: str, builtin: bool = False) -> _File:
-    rec = parse_all(text, name)
-    lines = LineIndex(text)
-    spans = statements(text)
-    f = _File(name, text, rec, lines, spans, [], [], builtin)
-    f.macros = _macro_sites(f)
-    f.uses = [(st, None) for st in rec.program.statements if isinstance(st, A.Use)]
-    return f
+def _file(name: str, text: str, builtin: bool = False, parser=None) -> _File:
+    rec = parser.parse(text) if parser is not None else parse_all(text, name)
+    uses = [(st, None) for st in rec.program.statements if isinstance(st, A.Use)]
+    return _File(name, text, rec, LineIndex(text), uses, builtin)
 
 
 def analyse(text: str, name: str = "<input>", *, base_dir: Path | None = None,
-            search_path: Sequence[Path] = (), check: bool = True) -> Analysis:
+            search_path: Sequence[Path] = (), check: bool = True,
+            parser: IncrementalParser | None = None) -> Analysis:
     """Parse (with recovery), check and load the libraries of one document.
 
     ``name`` is the document's file name (used in messages and to find its
-    libraries: ``use`` is searched next to it unless ``base_dir`` is given)."""
+    libraries: ``use`` is searched next to it unless ``base_dir`` is given).
+    ``parser``, the document's :class:`~pointing.lang.recover.IncrementalParser`,
+    reuses what an earlier version of the text parsed to."""
     if base_dir is None and name and not (name.startswith("<") or name == "-"):
         base_dir = Path(name).parent
-    doc = _file(name, text)
+    doc = _file(name, text, parser=parser)
     problems = list(doc.recovered.errors)
     if check:
         try:

@@ -23,14 +23,16 @@ plain parse.
 from __future__ import annotations
 
 import bisect
+import copy
 import re
+import zlib
 from dataclasses import dataclass
 
 from . import ast as A
-from .errors import PtrSyntaxError, Source
+from .errors import Pos, PtrSyntaxError, Source
 from .parser import parse
 
-__all__ = ["LineIndex", "Recovered", "Span", "parse_all", "statements"]
+__all__ = ["IncrementalParser", "LineIndex", "Recovered", "Span", "parse_all", "statements"]
 
 MAX_ERRORS = 200  # past this many syntax errors the rest of a text is one error's worth
 
@@ -38,7 +40,8 @@ MAX_ERRORS = 200  # past this many syntax errors the rest of a text is one error
 @dataclass(frozen=True, slots=True)
 class Span:
     """One top-level statement's text: ``text[start:end]`` (``end`` is the offset of the
-    separator after it, or the end of the text); ``macro`` is 'line', 'block' or ''."""
+    separator after it, or the end of the text); ``macro`` is 'line', 'block', 'open' (a
+    block macro without its ``end``) or ''."""
     start: int
     end: int
     macro: str = ""
@@ -108,7 +111,7 @@ def statements(text: str) -> list[Span]:
             if word == "end":
                 kind = "ended"
             else:                         # macro: the open block ends before it
-                spans.append(Span(start, _trim_end(text, start, s), "block"))
+                spans.append(Span(start, _trim_end(text, start, s), "open"))
                 start, kind = s, "header"
         elif g == "eq" and kind == "header":
             kind = "line"
@@ -117,8 +120,8 @@ def statements(text: str) -> list[Span]:
     if start is None and tail.strip():
         start = last + len(tail) - len(tail.lstrip())
     if start is not None:
-        spans.append(Span(start, len(text), "" if kind == "" else
-                          "line" if kind == "line" else "block"))
+        spans.append(Span(start, len(text), "" if kind == "" else "line" if kind == "line"
+                          else "block" if kind == "ended" else "open"))
     return spans
 
 
@@ -281,3 +284,116 @@ def _advance(spans: list[Span], pos: int, text: str) -> int:
         if s.end > pos:
             return s.end if s.start <= pos else s.start
     return len(text)
+
+
+# -- the same, again and again, for a document being edited ---------------------------
+CHUNK_LINES = 40  # statements are parsed in runs of about this many lines
+
+
+class IncrementalParser:
+    """:func:`parse_all` for one document as it is edited, reusing what did not change.
+
+    The text is cut into chunks of about :data:`CHUNK_LINES` lines, each made of whole
+    statements and starting at the beginning of a line (so that the scanner's state is
+    fresh there: not in a comment, not in a macro block); where a chunk begins depends on
+    the text of that line, not on where it is, so an edit changes only its own chunk.  Each chunk is parsed alone
+    (with recovery) and remembered by its text; where its text reappears, at the same
+    line or moved up or down by an edit above it, its statements are reused, with their
+    positions moved by the lines it moved.  The result is what :func:`parse_all` gives
+    for the whole text (the same statements, positions and errors)."""
+
+    def __init__(self, name: str = "<input>", chunk_lines: int = CHUNK_LINES):
+        self.name = name
+        self.chunk_lines = chunk_lines
+        self.source = Source(name, "")   # every position of every result quotes this
+        self._by_text: dict = {}         # (chunk text, first?) → (statements, comments, errors)
+        self._placed: dict = {}          # (chunk text, first line) → the same, moved there
+
+    def parse(self, text: str) -> Recovered:
+        spans = statements(text)
+        lines = LineIndex(text)
+        starts = [0]
+        first_line = 1
+        prev = None
+        least = max(1, self.chunk_lines // 4)
+        every = max(1, self.chunk_lines - least)
+        for s in spans:
+            line, col = lines.line_col(s.start)
+            d = line - first_line
+            if col == 1 and s.start > starts[-1] and (prev is None or prev.macro != "open") \
+                    and d >= least and (d >= 4 * self.chunk_lines or _cut_here(text, s.start, every)):
+                starts.append(s.start)
+                first_line = line
+            prev = s
+        starts.append(len(text))
+        stmts: list = []
+        comments: list = []
+        errors: list = []
+        by_text, placed = {}, {}
+        for a, b in zip(starts, starts[1:]):
+            chunk = text[a:b]
+            line = lines.line_col(a)[0]
+            key = (chunk, line)
+            tkey = (chunk, a == 0)
+            got = self._placed.get(key)
+            if got is None:
+                base = self._by_text.get(tkey) or by_text.get(tkey)
+                if base is None:
+                    # A chunk after the first is parsed after a line break, as the parser
+                    # meets it in the whole text (its lexer reads some words by context).
+                    rec = parse_all(chunk if a == 0 else "\n" + chunk, self.name)
+                    base = (rec.program.statements, rec.program.comments, rec.errors)
+                got = _moved(base, line - 1 if a == 0 else line - 2, self.source)
+                by_text[tkey] = base
+            else:
+                by_text[tkey] = self._by_text.get(tkey) or by_text.get(tkey)
+            placed[key] = got
+            stmts.extend(got[0])
+            comments.extend(got[1])
+            errors.extend(got[2])
+        self._by_text, self._placed = by_text, placed  # what this text has, no more
+        _rehome(self.source, text)
+        return Recovered(A.Program(tuple(stmts), self.source, tuple(comments)), errors)
+
+
+def _cut_here(text: str, start: int, every: int) -> bool:
+    """Whether a chunk may begin with the line at ``start``: chosen by the line's own text
+    (one line in ``every``, on average), so that an edit moves no chunk boundary but its own
+    and the text's chunks stay the same above and below it."""
+    end = text.find("\n", start)
+    return zlib.crc32(text[start:end if end >= 0 else len(text)].encode("utf-8", "replace")) \
+        % every == 0
+
+
+_FIELDS: dict = {}
+
+
+def _moved(base: tuple, dl: int, source: Source) -> tuple:
+    """(statements, comments, errors) with every position ``dl`` lines further down and
+    quoting ``source``."""
+    stmts, comments, errors = base
+    moved_errors = []
+    for e in errors:
+        c = copy.copy(e)
+        c.pos = Pos(source, e.pos.line + dl, e.pos.col)
+        c.via = tuple(Pos(source, p.line + dl, p.col) for p in e.via)
+        moved_errors.append(c)
+    return (tuple(_move(s, dl, source) for s in stmts),
+            tuple(_move(c, dl, source) for c in comments), moved_errors)
+
+
+def _move(node, dl: int, source: Source):
+    t = type(node)
+    if t is Pos:
+        return Pos(source, node.line + dl, node.col) if node.line else node
+    if t is tuple:
+        return tuple(_move(x, dl, source) for x in node)
+    names = _FIELDS.get(t)
+    if names is None:
+        if not hasattr(t, "__dataclass_fields__"):
+            return node          # str, float, None …
+        names = _FIELDS[t] = tuple(t.__dataclass_fields__)
+    new = object.__new__(t)
+    for n in names:
+        object.__setattr__(new, n, _move(getattr(node, n), dl, source))
+    return new

@@ -40,6 +40,7 @@ except ImportError as e:  # pragma: no cover - exercised by a test with pygls hi
     raise MissingExtra(f"{EXTRA_HINT} ({e})") from None
 
 from pointing.lang import ide
+from pointing.lang.recover import IncrementalParser
 
 __all__ = ["make_server", "main", "MissingExtra"]
 
@@ -60,6 +61,7 @@ class PtrLanguageServer(LanguageServer):
         super().__init__("ptr-lsp", VERSION,
                          text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.analyses: dict[str, ide.Analysis] = {}
+        self.parsers: dict[str, IncrementalParser] = {}   # reuse what did not change
         self.search_path: list[Path] = []
         self.ascii = False
 
@@ -72,7 +74,11 @@ class PtrLanguageServer(LanguageServer):
         an = self.analyses.get(uri)
         doc = self.workspace.get_text_document(uri)
         if an is None or an.text != doc.source:
-            an = ide.analyse(doc.source, self.name_of(uri), search_path=self.search_path)
+            name = self.name_of(uri)
+            parser = self.parsers.get(uri)
+            if parser is None:
+                parser = self.parsers[uri] = IncrementalParser(name)
+            an = ide.analyse(doc.source, name, search_path=self.search_path, parser=parser)
             self.analyses[uri] = an
         return an
 
@@ -176,6 +182,7 @@ def make_server() -> PtrLanguageServer:
     def did_close(ls: PtrLanguageServer, params: T.DidCloseTextDocumentParams):
         uri = params.text_document.uri
         ls.analyses.pop(uri, None)
+        ls.parsers.pop(uri, None)
         ls.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
 
     @ls.feature(T.TEXT_DOCUMENT_COMPLETION,

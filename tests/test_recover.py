@@ -144,3 +144,51 @@ def test_ptr_check_prints_every_syntax_error(tmp_path):
     assert [h.split(": error: ")[0] for h in heads] == [f"{f}:2:4", f"{f}:3:9", f"{f}:5:6", f"{f}:7:1"]
     assert heads[-1].endswith("+ needs two values, A: is empty")
     assert err.getvalue() == "4 errors, 0 warnings in 1 file\n"
+
+
+# -- the incremental parser: the same result as parse_all, edit after edit -------------------
+def _positions(node, out):
+    """Every (type, line, col) in an AST, depth first."""
+    if isinstance(node, tuple):
+        for x in node:
+            _positions(x, out)
+    elif hasattr(node, "__dataclass_fields__"):
+        pos = getattr(node, "pos", None)
+        if pos is not None:
+            out.append((type(node).__name__, pos.line, pos.col))
+        for name in node.__dataclass_fields__:
+            if name not in ("pos",):
+                _positions(getattr(node, name), out)
+    return out
+
+
+def same_as_parse_all(rec, text):
+    want = parse_all(text, "r.ptr")
+    assert rec.program.statements == want.program.statements, text
+    assert _positions(rec.program.statements, []) == _positions(want.program.statements, [])
+    assert [(c.text, c.pos.line, c.pos.col) for c in rec.program.comments] == \
+        [(c.text, c.pos.line, c.pos.col) for c in want.program.comments]
+    assert [(e.pos.line, e.pos.col, e.message) for e in rec.errors] == \
+        [(e.pos.line, e.pos.col, e.message) for e in want.errors]
+    for e in rec.errors:   # the excerpt quotes the text as it is now
+        assert e.pos.excerpt().splitlines()[0].strip() == text.split("\n")[e.pos.line - 1].strip()
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pieces=st.lists(st.one_of(random_statement.map(lambda s: format_statement(s)),
+                          st.sampled_from(BROKEN), st.just("{ a comment\n  on two lines }")),
+                min_size=1, max_size=14),
+       edits=st.lists(st.tuples(st.integers(0, 30), st.integers(0, 3),
+                          st.sampled_from(["", "print 1", "n:←", "macro m", "end", "{", "}",
+                                           "a:←1; b:←2", "new x"])), max_size=6))
+def test_incremental_parser_is_parse_all(pieces, edits):
+    import pointing.lang.recover as R
+    inc = R.IncrementalParser("r.ptr", chunk_lines=3)
+    lines = "\n".join(pieces).split("\n")
+    text = "\n".join(lines) + "\n"
+    same_as_parse_all(inc.parse(text), text)
+    for at, remove, insert in edits:   # replace `remove` lines at `at` by `insert`
+        at = min(at, len(lines))
+        lines[at:at + remove] = [insert] if insert else []
+        text = "\n".join(lines) + "\n"
+        same_as_parse_all(inc.parse(text), text)

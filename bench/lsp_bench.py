@@ -1,0 +1,227 @@
+"""The language server (``ptr lsp``): start-up, and diagnostics latency after an edit.
+
+Measured over a real connection: the server is started as a process
+(``python -m pointing.runtime.lsp``) and driven by a small JSON-RPC client over its
+stdin/stdout (the protocol's Content-Length framing).
+
+* start-up: from starting the process to the answer to ``initialize`` (the server
+  has imported pygls and the language and can take requests), and the CPU time of the
+  whole process from start to exit (what the machine's other load changes least);
+* latency: a 1,000-line script (bench/scripts.py) is opened; then edits are sent
+  one at a time, each an incremental ``didChange``, and the time is from sending it
+  to receiving the ``publishDiagnostics`` of that version.  The edits cycle through
+  four kinds: a number changed in a line, a line inserted, a syntax error typed
+  (``n:←`` with nothing after it) and that error taken out again (with the line
+  inserted, so that the text is as it was).  The figure is
+  the median over all edits; the 90th percentile and each kind's median are given
+  beside it.
+* in-process: the same analysis (parse with recovery, check, diagnostics) called
+  directly, without the protocol, to show what the connection adds: of the whole text
+  from scratch, and after a one-character edit through the document's incremental
+  parser (as the server does), each in wall-clock and CPU time (the CPU time is what
+  the machine's other load changes least).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from .common import Figure, clock, cpu, median, percentile
+from .scripts import generate
+
+LATENCY_TARGET = 0.050   # seconds, for a 1,000-line file
+
+
+class _Client:
+    """A blocking JSON-RPC client over a server's stdin/stdout."""
+
+    def __init__(self):
+        env = dict(os.environ)
+        self.proc = subprocess.Popen([sys.executable, "-m", "pointing.runtime.lsp"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=subprocess.DEVNULL, env=env)
+        self.next_id = 0
+
+    def send(self, method: str, params, request: bool = False) -> int | None:
+        msg = {"jsonrpc": "2.0", "method": method, "params": params}
+        rid = None
+        if request:
+            self.next_id += 1
+            rid = msg["id"] = self.next_id
+        body = json.dumps(msg).encode("utf-8")
+        self.proc.stdin.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+        self.proc.stdin.flush()
+        return rid
+
+    def read(self) -> dict:
+        length = None
+        while True:
+            line = self.proc.stdout.readline()
+            if not line:
+                raise RuntimeError("the language server closed its output")
+            line = line.strip()
+            if not line:
+                break
+            if line.lower().startswith(b"content-length:"):
+                length = int(line.split(b":")[1])
+        return json.loads(self.proc.stdout.read(length))
+
+    def wait_response(self, rid: int) -> dict:
+        while True:
+            msg = self.read()
+            if msg.get("id") == rid and "method" not in msg:
+                return msg
+
+    def wait_diagnostics(self, uri: str, version: int) -> dict:
+        while True:
+            msg = self.read()
+            if msg.get("method") == "textDocument/publishDiagnostics":
+                p = msg["params"]
+                if p["uri"] == uri and p.get("version") == version:
+                    return p
+
+    def initialize(self, root: Path) -> None:
+        rid = self.send("initialize", {"processId": os.getpid(), "rootUri": root.as_uri(),
+                                       "capabilities": {}}, request=True)
+        self.wait_response(rid)
+        self.send("initialized", {})
+
+    def close(self) -> None:
+        try:
+            rid = self.send("shutdown", None, request=True)
+            self.wait_response(rid)
+            self.send("exit", None)
+            self.proc.wait(timeout=10)
+        except Exception:  # pragma: no cover
+            self.proc.kill()
+            self.proc.wait()
+
+
+def _edits(lines: list[str]):
+    """(kind, change) edits to apply in turn; each keeps the text a valid script except
+    the syntax error, which the next edit takes out."""
+    numbered = [i for i, t in enumerate(lines) if t.startswith("a:←") and t[3:4].isdigit()] or [0]
+    k = 0
+    while True:
+        i = numbered[k % len(numbered)]
+        k += 1
+        yield "number changed", {"range": {"start": {"line": i, "character": 3},
+                                           "end": {"line": i, "character": 4}},
+                                 "text": str(k % 9 + 1)}
+        yield "line inserted", {"range": {"start": {"line": i + 1, "character": 0},
+                                          "end": {"line": i + 1, "character": 0}},
+                                "text": "print 1\n"}
+        yield "syntax error typed", {"range": {"start": {"line": i + 1, "character": 0},
+                                               "end": {"line": i + 1, "character": 0}},
+                                     "text": "n:←\n"}
+        yield "syntax error taken out", {"range": {"start": {"line": i + 1, "character": 0},
+                                                   "end": {"line": i + 3, "character": 0}},
+                                         "text": ""}  # and the line inserted: as it was
+
+
+def lsp(quick: bool, log) -> list[Figure]:
+    import tempfile
+    with tempfile.TemporaryDirectory(prefix="ptr-bench-") as d:
+        return _lsp(quick, log, Path(d))
+
+
+def _lsp(quick: bool, log, work: Path) -> list[Figure]:
+    figs = []
+    # -- start-up -------------------------------------------------------------------
+    import resource
+    starts, start_cpus = [], []
+    for _ in range(3 if quick else 5):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t = clock()
+        c = _Client()
+        c.initialize(work)
+        starts.append(clock() - t)
+        c.close()
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start_cpus.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    log(f"  start-up to the initialize answer: {', '.join(f'{s:.3f}' for s in starts)} s "
+        f"(CPU time of the whole server process: {', '.join(f'{s:.3f}' for s in start_cpus)} s)")
+    figs.append(Figure("lsp", "ptr lsp start-up, to initialize (s)", median(starts), "s", None,
+                       fmt="{:.3f}", shown_target="(figure)", extra={"times_s": starts}))
+    figs.append(Figure("lsp", "ptr lsp start-up to exit, CPU time (s)", median(start_cpus), "s",
+                       None, fmt="{:.3f}", shown_target="(figure)", extra={"cpu_s": start_cpus}))
+    # -- latency after an edit ------------------------------------------------------------
+    text = generate(1000)
+    path = work / "script_1000.ptr"
+    path.write_text(text, encoding="utf-8")
+    uri = path.as_uri()
+    c = _Client()
+    try:
+        c.initialize(work)
+        t = clock()
+        c.send("textDocument/didOpen", {"textDocument": {"uri": uri, "languageId": "ptr",
+                                                         "version": 1, "text": text}})
+        first = c.wait_diagnostics(uri, 1)
+        t_open = clock() - t
+        if first["diagnostics"]:
+            raise RuntimeError(f"the generated script has problems: {first['diagnostics'][:3]}")
+        n_edits = 12 if quick else 48
+        times: dict[str, list[float]] = {}
+        edits = _edits(text.split("\n"))
+        version = 1
+        for _ in range(n_edits):
+            kind, change = next(edits)
+            version += 1
+            t = clock()
+            c.send("textDocument/didChange", {"textDocument": {"uri": uri, "version": version},
+                                              "contentChanges": [change]})
+            got = c.wait_diagnostics(uri, version)
+            times.setdefault(kind, []).append(clock() - t)
+            if (kind == "syntax error typed") != bool(got["diagnostics"]):
+                raise RuntimeError(f"after '{kind}' the diagnostics were {got['diagnostics'][:2]}")
+    finally:
+        c.close()
+    every = [x for v in times.values() for x in v]
+    per_kind = ", ".join(f"{k} {median(v) * 1e3:.1f}" for k, v in times.items())
+    log(f"  first diagnostics after opening: {t_open * 1e3:.1f} ms; after an edit: median "
+        f"{median(every) * 1e3:.1f} ms, p90 {percentile(every, 90) * 1e3:.1f} ms ({per_kind} ms)")
+    figs.append(Figure("lsp", "diagnostics after an edit, 1,000 lines (ms)", median(every) * 1e3,
+                       "ms", ("<=", LATENCY_TARGET * 1e3), fmt="{:.1f}",
+                       note=f"p90 {percentile(every, 90) * 1e3:.1f} ms; {per_kind} ms",
+                       extra={"times_s": times, "open_s": t_open}))
+    figs.append(Figure("lsp", "diagnostics after an edit, 1,000 lines, p90 (ms)",
+                       percentile(every, 90) * 1e3, "ms", None, fmt="{:.1f}",
+                       shown_target="(figure)"))
+    # -- the same analysis in-process ---------------------------------------------------
+    from pointing.lang import ide
+    ide.diagnostics(ide.analyse(text, str(path)))
+    from pointing.lang.recover import IncrementalParser
+    inproc, cpus, inc, inc_cpus = [], [], [], []
+    parser = IncrementalParser(str(path))
+    ide.analyse(text, str(path), parser=parser)
+    lines = text.split("\n")
+    for k in range(5 if quick else 15):
+        c, t = cpu(), clock()
+        ide.diagnostics(ide.analyse(text, str(path)))
+        inproc.append(clock() - t)
+        cpus.append(cpu() - c)
+        # an edit (a number changed) through the document's incremental parser
+        i = next(j for j, x in enumerate(lines) if x.startswith("a:←") and x[3:4].isdigit())
+        lines[i] = "a:←" + str(k % 9 + 1) + lines[i][4:]
+        edited = "\n".join(lines)
+        c, t = cpu(), clock()
+        ide.diagnostics(ide.analyse(edited, str(path), parser=parser))
+        inc.append(clock() - t)
+        inc_cpus.append(cpu() - c)
+    log(f"  in-process analysis of 1,000 lines: whole text median {median(inproc) * 1e3:.1f} ms "
+        f"(CPU {median(cpus) * 1e3:.1f} ms); after an edit, incremental parse, median "
+        f"{median(inc) * 1e3:.1f} ms (CPU {median(inc_cpus) * 1e3:.1f} ms)")
+    figs.append(Figure("lsp", "analysis in-process, 1,000 lines, whole (ms)", median(inproc) * 1e3,
+                       "ms", None, fmt="{:.1f}", shown_target="(figure)",
+                       note=f"CPU time {median(cpus) * 1e3:.1f} ms",
+                       extra={"times_s": inproc, "cpu_s": cpus}))
+    figs.append(Figure("lsp", "analysis in-process after an edit, 1,000 lines (ms)",
+                       median(inc) * 1e3, "ms", ("<=", LATENCY_TARGET * 1e3), fmt="{:.1f}",
+                       note=f"CPU time {median(inc_cpus) * 1e3:.1f} ms",
+                       extra={"times_s": inc, "cpu_s": inc_cpus}))
+    figs.append(Figure("lsp", "analysis in-process after an edit, CPU time (ms)",
+                       median(inc_cpus) * 1e3, "ms", ("<=", LATENCY_TARGET * 1e3), fmt="{:.1f}"))
+    return figs
