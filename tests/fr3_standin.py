@@ -15,8 +15,9 @@ import numpy as np
 from pointing.runtime.arms.base import ArmError, Manipulator, MotionPlan
 
 BASE = np.array([0.5, 0.4, 0.0])   # where the FR3's base stands in the world (m)
-LIMIT_LO = np.array([-2.9007, -1.8361, -2.9007, -3.0770, -2.8763, 0.4398, -3.0508])
-LIMIT_HI = np.array([2.9007, 1.8361, 2.9007, -0.1169, 2.8763, 4.6216, 3.0508])
+# The FR3's joint limits (Franka's datasheet; franky-sim's MuJoCo model has the same ranges).
+LIMIT_LO = np.array([-2.7437, -1.7837, -2.9007, -3.0421, -2.8065, 0.5445, -3.0159])
+LIMIT_HI = np.array([2.7437, 1.7837, 2.9007, -0.1518, 2.8065, 4.5169, 3.0159])
 
 
 class FR3StandIn(Manipulator):
@@ -38,8 +39,7 @@ class FR3StandIn(Manipulator):
         plant.Finalize()
         self.plant, self.ctx = plant, plant.CreateDefaultContext()
         self.flange = plant.GetFrameByName("link8", model)
-        self._lo = np.array(plant.GetPositionLowerLimits())
-        self._hi = np.array(plant.GetPositionUpperLimits())
+        self._lo, self._hi = LIMIT_LO.copy(), LIMIT_HI.copy()
         self._q = np.array([0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.785])
         self._tip = np.array([0.0, 0.0, 0.15])     # a 15 cm pointer along link8's z
         self.blocked = None     # a test's obstacle: q -> True where the arm would collide

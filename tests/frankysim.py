@@ -1,11 +1,13 @@
 """franky-sim, the FR3 simulator that speaks the libfranka protocol, as the robot in the tests.
 
-:class:`SimFR3` runs franky-sim's MuJoCo simulation server in this process (its control loop in
-a thread, ``SimulationServer.run_async()``) on a free loopback address: the candidates are
-127.0.0.N in a random order and the server takes the first whose ports 1337 and 1338 bind, so
-several test runs (by other people on this machine) can run at once.  Running in-process lets a
-test play the person who guides the arm: :meth:`SimFR3.person_moves_to` puts the simulated
-joints where a hand would (and makes the idle controller hold them there).
+:class:`SimFR3` runs franky-sim's MuJoCo simulation server (``SimulationServer.run_async()``, its
+control loop in a thread) in a child process of its own, so that the test process's work never
+holds up the simulated robot's 1 kHz state stream (libfranka gives up after 1 s without one).
+The server takes a free loopback address: the candidates are 127.0.0.N in a random order and it
+binds the first whose ports 1337 and 1338 are free, so several test runs (by other people on this
+machine) can run at once.  Running the server in Python of our own lets a test play the person
+who guides the arm: :meth:`SimFR3.person_moves_to` puts the simulated joints where a hand would
+(and makes the idle controller hold them there).
 """
 from __future__ import annotations
 
@@ -26,8 +28,8 @@ except ImportError:
 START_Q = (0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.785)
 
 
-class SimFR3:
-    """franky-sim in this process; ``host`` is its loopback address."""
+class _Server:
+    """franky-sim running in this process (the child's side of :class:`SimFR3`)."""
 
     def __init__(self, initial_q=START_Q):
         from franky_sim import SimulationServer
@@ -93,3 +95,89 @@ class SimFR3:
             self.sim.cleanup()
         except RuntimeError:
             pass
+
+
+def _serve(conn, initial_q) -> None:
+    """The child process: run the server, answer the test's requests until told to close."""
+    try:
+        server = _Server(initial_q)
+    except Exception as e:  # pragma: no cover - reported to the test
+        conn.send(("error", repr(e)))
+        return
+    conn.send(("ready", server.host))
+    while True:
+        try:
+            request, *args = conn.recv()
+        except EOFError:
+            request, args = "close", []
+        try:
+            if request == "q":
+                conn.send(("ok", server.q))
+            elif request == "person":
+                server.person_moves_to(*args)
+                conn.send(("ok", None))
+            elif request == "kill":
+                server.kill()
+                conn.send(("ok", None))
+            else:
+                server.close()
+                conn.send(("ok", None))
+                return
+        except Exception as e:  # pragma: no cover
+            conn.send(("error", repr(e)))
+
+
+class SimFR3:
+    """franky-sim in a child process; ``host`` is its loopback address.  Always :meth:`close`
+    it (the fixtures do)."""
+
+    def __init__(self, initial_q=START_Q, timeout: float = 60.0):
+        import multiprocessing as mp
+        ctx = mp.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_serve, args=(child, tuple(initial_q)), daemon=True,
+                                 name="franky-sim")
+        self._proc.start()
+        child.close()
+        if not self._conn.poll(timeout):
+            self._proc.kill()
+            raise RuntimeError("franky-sim did not start")
+        kind, value = self._conn.recv()
+        if kind != "ready":
+            self._proc.join(5)
+            raise RuntimeError(f"franky-sim did not start: {value}")
+        self.host: str = value
+        self.alive = True
+
+    def _ask(self, *request):
+        self._conn.send(request)
+        kind, value = self._conn.recv()
+        if kind != "ok":
+            raise RuntimeError(f"franky-sim: {value}")
+        return value
+
+    def person_moves_to(self, q, settle: float = 0.05) -> None:
+        """The person guides the arm to joints ``q`` (done within a tick of the loop)."""
+        self._ask("person", np.asarray(q, float), settle)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The simulated joints, as MuJoCo has them (the truth, not the wire's float32)."""
+        return self._ask("q")
+
+    def kill(self) -> None:
+        """Stop the server at once (its sockets close; a client's next read times out)."""
+        if self.alive:
+            self.alive = False
+            self._ask("kill")
+
+    def close(self) -> None:
+        if self._proc.is_alive():
+            try:
+                self._ask("close")
+            except (EOFError, OSError, RuntimeError):
+                pass
+            self._proc.join(10)
+            if self._proc.is_alive():  # pragma: no cover
+                self._proc.kill()
+        self._conn.close()

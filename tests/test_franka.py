@@ -20,6 +20,7 @@ from frankysim import START_Q, SimFR3
 from fr3_standin import FR3StandIn
 
 TRACK = 3e-3      # rad: how close franky-sim's joints come to a target
+REACH = 2e-3      # m: what that allows at the flange, about 0.8 m out from the base
 STILL = 2e-4      # rad: a robot that did not move (the idle hold sags under gravity by ~3e-5)
 
 
@@ -123,7 +124,7 @@ def test_a_motion_reaches_its_target(arm, sim, model):
     assert asked == [plan]
     assert np.max(np.abs(q - plan.q_to)) < TRACK
     reached = arm.arm_pose()
-    assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) < 1e-3
+    assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) < REACH
     assert np.max(np.abs(sim.q - q)) < 1e-4
 
 
@@ -211,5 +212,129 @@ def test_a_killed_server_is_a_connection_error(model):
         with pytest.raises(ArmError) as e:              # the next command tries to reconnect
             arm.hand_guide(lambda: None)
         assert e.value.kind == "connection" and "cannot be reached" in str(e.value)
+    finally:
+        sim.close()
+
+
+# -- the session with a live FR3 ---------------------------------------------------------------
+INCH = 0.0254
+
+
+def _session(arm, *, confirm=None, person=None):
+    from pointing.runtime.session import Session
+    out: list[str] = []
+    s = Session(arm=arm, out=out.append, warn=lambda e: out.append(e.render()))
+    s.confirm = confirm
+    if person is not None:
+        s.jog_hook = lambda session, stmt: person()
+    return s, out
+
+
+def _run(s, text):
+    errors = []
+    s.run_text(text, "t.ptr", on_error=errors.append)
+    return errors
+
+
+def _frame(origin, yaw_deg):
+    c, sn = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    F = np.eye(4)
+    F[:3, :3] = [[c, -sn, 0], [sn, c, 0], [0, 0, 1]]
+    F[:3, 3] = origin
+    return F
+
+
+def test_free_record_three_times_and_construct_give_the_true_frame(arm, sim, model):
+    """The person touches three points of a frame with the pointer (the simulated joints are set
+    to FR3 IK solutions that put the tip there); record ×3 and construct give that frame."""
+    F = _frame(model.base_pose[:3, 3] + [0.45, -0.05, 0.10], 25.0)
+    d = 4 * INCH
+    points = [F[:3, 3], F[:3, 3] + d * F[:3, 2], F[:3, 3] + d * F[:3, 0]]
+    seed = np.array(START_Q)
+    touches = []
+    for p in points:
+        q = model.solve_ik(model.touch_flange_pose(p), seed)
+        touches.append(q)
+        seed = q
+    todo = list(touches)
+    s, out = _session(arm, person=lambda: sim.person_moves_to(todo.pop(0), settle=0.3))
+    assert _run(s, "record; record; record; a:construct") == []
+    got = s.stacks["A"][-1]
+    assert np.linalg.norm(got.p * INCH - F[:3, 3]) < 0.3e-3                      # 0.3 mm
+    angle = math.degrees(math.acos(min(1.0, (np.trace(got.R.T @ F[:3, :3]) - 1) / 2)))
+    assert angle < 0.3
+    # ARM is our FK of the joints the robot reports, never the controller's pose.
+    assert np.max(np.abs(s.world.abs_loc(s.node_arm).matrix()[:3, 3] * INCH
+                         - model.arm_pose(sim.q)[:3, 3])) < 1e-4
+
+
+def test_amove_reaches_its_target_at_the_session_speed(arm, sim, model):
+    asked = []
+    s, out = _session(arm, confirm=lambda plan: asked.append(plan) or True)
+    T = arm.arm_pose()
+    goal = T.copy()
+    goal[:3, 3] += [0.04, 0.03, -0.05]
+    from pointing.lang.values import Trans
+    t = Trans.from_matrix(goal)
+    text = "t " + " ".join(repr(float(v)) for v in (*t.angles(), *(t.p / INCH)))
+    assert _run(s, f"set speed 0.25; a:←{text}; amove") == []
+    assert [round(p.speed, 6) for p in asked] == [0.25]
+    reached = s.world.abs_loc(s.node_arm).matrix()
+    assert np.linalg.norm(reached[:3, 3] * INCH - goal[:3, 3]) < REACH
+    assert np.max(np.abs(sim.q - arm.q)) < 1e-4
+
+
+def test_a_script_without_allow_motion_is_refused_and_says_how(arm, sim):
+    s, out = _session(arm, confirm=None)
+    before = sim.q
+    errors = _run(s, "a:←v 0 0 -1; dmove")
+    assert len(errors) == 1
+    text = errors[0].render()
+    assert "needs confirmation; nothing moved" in text and "--allow-motion" in text
+    assert _still(sim, before)
+
+
+def test_hand_actions_are_refused_on_a_live_robot(arm, sim):
+    s, out = _session(arm)
+    for stmt in ("hand touch fiducial", "hand joints 0 10 20 -90 0 90", "hand bend v 0 0 6"):
+        errors = _run(s, stmt)
+        assert errors and "live robot" in errors[0].message, stmt
+    assert s.queue == []
+
+
+def test_a_killed_server_leaves_the_session_consistent_and_the_journal_whole(model, tmp_path):
+    from pointing.lang.parser import parse
+    from pointing.runtime import journal as J
+    from pointing.runtime.repl.core import ReplCore
+
+    sim = SimFR3()
+    try:
+        arm = FrankaArm(sim.host, model)
+        s, out = _session(arm, confirm=lambda p: True)
+        core = ReplCore(s, journal=J.Journal.create(tmp_path / "j.ptr", J.Header()))
+        statements = ["new part", "a:←v 0 0 -1", "dmove", "print 2", "|part←arm"]
+        seen = s.world.abs_loc(s.node_arm).matrix()
+        failed = []
+        for text in statements:
+            if text == "dmove":
+                sim.kill()
+            try:
+                core.run_statement(parse(text).statements[0], text)
+            except Exception as e:  # a PtrError: the statement changed nothing
+                failed.append((text, str(e)))
+        assert [t for t, _ in failed] == ["dmove"]
+        assert "lost the connection" in failed[0][1] and "last seen" in failed[0][1]
+        # ARM is where the robot was last seen (before the link went); the session carried on.
+        last = model.arm_pose(arm.q)
+        last[:3, 3] /= INCH
+        assert not arm.connected
+        assert np.max(np.abs(s.world.abs_loc(s.node_arm).matrix() - last)) < 1e-9
+        assert np.max(np.abs(seen - last)) < 1e-3
+        part = s.world.find(["PART"], s.world.root)
+        assert np.max(np.abs(s.world.abs_loc(part).matrix() - last)) < 1e-9
+        core.journal.close()
+        journal = (tmp_path / "j.ptr").read_text()
+        for text in ("new part", "a:←v 0 0 -1", "print 2", "|part←arm"):
+            assert text in journal
     finally:
         sim.close()

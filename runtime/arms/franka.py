@@ -171,8 +171,11 @@ class FrankaArm(Manipulator):
         try:
             self._connect()
         except ArmError as e:
-            raise ArmError(f"the FR3 at {self.address} cannot be reached (the link was lost: "
-                           f"{lost}); ARM shows where it was last seen; {e}", "connection") from None
+            self._lost = lost
+            raise ArmError(f"lost the connection to the FR3 at {self.address} ({lost}), and it "
+                           f"cannot be reached now; ARM shows where the robot was last seen "
+                           f"(flange at {self.point_text(self.arm_pose(self._q)[:3, 3])}), which "
+                           f"may no longer be true. {e}", "connection") from None
         self._q = self._read()
         self._show(self._q)
 

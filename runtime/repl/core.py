@@ -164,6 +164,11 @@ def _joint_text(q, metres: float) -> str:
     return " ".join(fmt_number(v) for v in vals)
 
 
+def _degrees_text(q) -> str:
+    """Revolute joints in degrees (a live robot's, for a journal's notes)."""
+    return " ".join(fmt_number(round(math.degrees(float(v)), 6)) for v in q)
+
+
 # -- what the screen shows -------------------------------------------------------
 @dataclass(frozen=True)
 class View:
@@ -357,7 +362,12 @@ class ReplCore:
                 f"{stmt.name} queues hand actions itself; the journal's replay of its jog may "
                 "differ (see docs/repl.md)", stmt.pos, severity="warning"))
             lines.append("# warning: this macro queues hand actions itself; replay may differ")
+        live = self.session.has_arm and not self.session.arm.simulated_operator
         for q in self._jogs:
+            if live:   # a live robot: a note (hand joints is for the simulated person)
+                lines.append(f"# the person guided the robot to joints {_degrees_text(q)}° for "
+                             f"the {word} below")
+                continue
             lines.append(f"hand joints {_joint_text(q, m)}  # where the person left the arm "
                          f"(jog), for the {word} below")
         if isinstance(stmt, A.Edit):
@@ -445,6 +455,10 @@ class ReplCore:
         if np.array_equal(q0, q1):
             return
         m = self._metres(units0)
+        if not s.arm.simulated_operator:   # a live robot: say where it is
+            self._write([f"# the robot moved during a statement that failed; it is now at joints "
+                         f"{_degrees_text(q1)}°"])
+            return
         lines = ["# the arm moved during a statement that failed; these put it where it was left"]
         queued = list(s.queue)  # as the failed statement left it (restored)
         lines += ["free  # carry out a queued hand action, as the failed statement did"] * len(queued)

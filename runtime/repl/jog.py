@@ -115,6 +115,9 @@ class Jogger:
         self.loop.call_soon_threadsafe(self._start, js)
         js.done.wait()
         if js.cancelled:
+            if not session.arm.simulated_operator:
+                raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); ARM is where the "
+                                      "person left the robot")
             raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); the arm is back where it was")
 
     def _start(self, js: JogState) -> None:
@@ -211,6 +214,11 @@ class Jogger:
     def _motion(self, fn) -> None:
         j = self.active
         s = self.core.session
+        if not s.arm.simulated_operator:   # a live robot: no computer-made jogging
+            j.message = ("a live robot: guide it by hand (the guiding buttons at the flange), "
+                         "then Enter")
+            self._refresh()
+            return
         try:
             fn()
             j.moves += 1
@@ -238,10 +246,11 @@ class Jogger:
         if j is None:
             return
         s = self.core.session
-        try:
-            _move_joints(s, j.q_start)
-        except Exception as e:  # pragma: no cover - the start was a valid place
-            self._note(f"the arm could not go back: {e}")
+        if s.arm.simulated_operator:  # a live robot stays where the person left it
+            try:
+                _move_joints(s, j.q_start)
+            except Exception as e:  # pragma: no cover - the start was a valid place
+                self._note(f"the arm could not go back: {e}")
         s.sync_arm()
         self.active = None
         j.cancelled = True

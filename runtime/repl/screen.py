@@ -92,7 +92,10 @@ class Screen:
         self.log: list[tuple[str, str]] = []
         self.pending: deque = deque()
         self.busy = False
-        self.confirm: str | None = None
+        self.confirm: str | None = None     # "quit" or "motion": a question on the screen
+        self._motion: tuple | None = None   # (plan, event, answer) while a motion is asked about
+        if s.has_arm:
+            s.confirm = self._confirm_motion  # a live arm's motions wait for Enter here
         self.accepted = 0
         self.tree_scroll: int | None = None
         self.exit_status = 0
@@ -206,6 +209,9 @@ class Screen:
         return self.jogger.panel(self.view.units, self.view.joints)
 
     def _confirm_fragments(self):
+        if self.confirm == "motion" and self._motion is not None:
+            return [("", f" {self._motion[0].text}? Enter: go · any other key: no (nothing moves)"
+                         " · Ctrl-C stops it once it moves ")]
         path = self.core.journal.path if self.core.journal else None
         where = " (the journal has them)" if path else ""
         return [("", f" Unsaved changes since the last save{where}. Leave anyway? y/n ")]
@@ -253,7 +259,7 @@ class Screen:
 
     # -- keys ------------------------------------------------------------------
     def _bindings(self, jogging, confirming):
-        from prompt_toolkit.filters import has_completions
+        from prompt_toolkit.filters import Condition, has_completions
         from prompt_toolkit.key_binding import ConditionalKeyBindings, KeyBindings, merge_key_bindings
         from prompt_toolkit.key_binding.defaults import load_key_bindings
         from prompt_toolkit.keys import Keys
@@ -305,19 +311,32 @@ class Screen:
         # Jog mode: the keys move the arm; everything else is ignored.
         self.jogger.add_bindings(kb, jogging)
 
-        @kb.add("y", filter=confirming)
-        @kb.add("Y", filter=confirming)
+        quitting = Condition(lambda: self.confirm == "quit")
+        asking = Condition(lambda: self.confirm == "motion")
+
+        @kb.add("y", filter=quitting)
+        @kb.add("Y", filter=quitting)
         def _(event):
             self.confirm = None
             self._leave()
 
-        @kb.add("n", filter=confirming)
-        @kb.add("N", filter=confirming)
-        @kb.add("escape", filter=confirming)
-        @kb.add("enter", filter=confirming)
+        @kb.add("n", filter=quitting)
+        @kb.add("N", filter=quitting)
+        @kb.add("escape", filter=quitting)
+        @kb.add("enter", filter=quitting)
         def _(event):
             self.confirm = None
             self.note("(staying)")
+
+        # A live arm's computer-made motion: Enter starts it, any other key refuses it.
+        @kb.add("enter", filter=asking)
+        def _(event):
+            self._answer_motion(True)
+
+        @kb.add(Keys.Any, filter=asking)
+        @kb.add("escape", filter=asking)
+        def _(event):
+            self._answer_motion(False)
 
         @kb.add(Keys.Any, filter=confirming)
         def _(event):
@@ -439,7 +458,37 @@ class Screen:
         if not self.app.is_done:
             self.app.exit(result=self.exit_status)
 
+    def _confirm_motion(self, plan) -> bool:
+        """The session's confirm (on the worker thread): ask on the screen, wait for the key."""
+        if self.loop is None or self.app.is_done or self.cancel.is_set():
+            return False
+        done = threading.Event()
+        answer: list[bool] = []
+        self.note(f"the robot will {plan.text}")
+
+        def ask():
+            self._motion = (plan, done, answer)
+            self.confirm = "motion"
+            self.app.invalidate()
+        self.loop.call_soon_threadsafe(ask)
+        while not done.wait(0.1):
+            if self.app.is_done:
+                return False
+        return bool(answer and answer[0])
+
+    def _answer_motion(self, go: bool) -> None:
+        if self._motion is None:
+            return
+        _, done, answer = self._motion
+        self._motion, self.confirm = None, None
+        answer.append(go)
+        self.note("(moving)" if go else "(declined: nothing moved)")
+        done.set()
+
     def _interrupt(self) -> None:
+        if self.confirm == "motion":
+            self._answer_motion(False)
+            return
         if self.jog is not None:
             self.jogger.cancel()
             self.cancel.set()
@@ -451,6 +500,8 @@ class Screen:
         if self.busy:
             self.cancel.set()
             self.pending.clear()
+            if self.core.session.has_arm:
+                self.core.session.arm.stop()     # a live arm stops at once (safe from here)
             self.note("^C (stopping at the next motion)")
             return
         if self.buffer.text:
