@@ -384,8 +384,9 @@ class _Checker:
         self.state.queue.append(("hand touch", st.pos, st.via, self.anchor))
 
     def _hand_joints(self, st: A.HandJoints) -> None:
-        if len(st.values) != 6:
-            raise _Fail(f"hand joints takes six numbers (θ1 θ2 d3 θ4 θ5 θ6), got {len(st.values)}")
+        if len(st.values) not in (6, 7):
+            raise _Fail("hand joints takes one number per joint of the arm: six (θ1 θ2 d3 θ4 "
+                        f"θ5 θ6 for the Stanford arm) or seven, got {len(st.values)}")
         for a in st.values:
             self._atom(a)
         self.state.queue.append(("hand joints", st.pos, st.via, self.anchor))

@@ -413,7 +413,7 @@ class _Fast:
                 raise _Bail
             return A.HandTouch(args[0], rest[0] if rest else None, pos=pos)
         if action == "joints":
-            if len(args) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in args):
+            if len(args) not in (6, 7) or not all(isinstance(v, (A.Number, A.Param)) for v in args):
                 raise _Bail
             return A.HandJoints(tuple(args), pos=pos)
         if action == "bend":

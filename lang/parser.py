@@ -303,8 +303,10 @@ class _Build(Transformer):
             return A.HandTouch(frame, rest[0] if rest else None, pos=pos)
         if action == "joints":
             vals = tuple(args)
-            if len(vals) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in vals):
-                raise self._err(f"hand joints takes six numbers (θ1 θ2 d3 θ4 θ5 θ6), "
+            if len(vals) not in (6, 7) or not all(isinstance(v, (A.Number, A.Param))
+                                                    for v in vals):
+                raise self._err("hand joints takes one number per joint of the arm: six "
+                                "(θ1 θ2 d3 θ4 θ5 θ6 for the Stanford arm) or seven, "
                                 f"got {len(vals)} values", action_tok)
             return A.HandJoints(vals, pos=pos)
         if action == "bend":

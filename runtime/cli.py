@@ -31,6 +31,19 @@ def _parser() -> argparse.ArgumentParser:
 
     def arm_opts(q):
         q.add_argument("--scene", metavar="FILE", help="load this scene instead of the default workstation")
+        q.add_argument("--arm", metavar="FILE",
+                       help="the arm in the simulated workcell: a URDF or SDFormat robot "
+                            "description, or fr3 (the shipped Franka FR3) or stanford (the "
+                            "default); see docs/scene.md")
+        q.add_argument("--arm-flange", metavar="LINK",
+                       help="the link or frame of --arm's robot that is ARM (default: the tip "
+                            "link of its chain)")
+        q.add_argument("--arm-base", metavar="'X Y Z [R P Y]'",
+                       help="the arm's root link in the world, metres and degrees (default: the "
+                            "scene's arm_mount frame)")
+        q.add_argument("--arm-pointer", metavar="'X Y Z [R P Y]'",
+                       help="the pointer's mount in ARM's frame, metres and degrees (default: "
+                            "on ARM's origin along its +z)")
         q.add_argument("--no-arm", action="store_true",
                        help="run without the arm (no Drake): editor and arithmetic only")
         q.add_argument("-I", "--lib", action="append", default=[], metavar="DIR",
@@ -165,6 +178,19 @@ def _cmd_lsp() -> int:
     return lsp_main()
 
 
+def arm_spec(args, header=None):
+    """The ArmSpec the --arm options (else a journal header's) ask for; None for the default.
+    Raises ArmError for a malformed pose."""
+    words = {k: getattr(args, k, None) for k in ("arm", "arm_flange", "arm_base", "arm_pointer")}
+    if not any(words.values()) and header is not None:
+        words = dict(header.arm)
+    if not any(words.values()):
+        return None
+    from pointing.runtime.arms.sim import ArmSpec
+    return ArmSpec.from_options(words.get("arm"), words.get("arm_flange"), words.get("arm_base"),
+                                words.get("arm_pointer"))
+
+
 def _cmd_al(args) -> int:
     from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
@@ -292,6 +318,7 @@ def _cmd_run(args) -> int:
 
     try:
         session = Session(arm=None if args.no_arm else "default", scene=args.scene, out=out,
+                          arm_spec=arm_spec(args),
                           warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base,
                           view=args.view and not args.no_arm)
     except PtrError as e:

@@ -119,6 +119,9 @@ def new_journal_path(now: float | None = None) -> Path:
     return path
 
 
+ARM_OPTIONS = ("arm", "arm_flange", "arm_base", "arm_pointer")
+
+
 @dataclass
 class Header:
     """What a journal's header says about the session that wrote it."""
@@ -126,6 +129,8 @@ class Header:
     scene: str | None = None
     no_arm: bool = False
     lib: list[str] = field(default_factory=list)
+    #: The --arm options: {"arm": FILE, "arm_flange": …, "arm_base": …, "arm_pointer": …}.
+    arm: dict = field(default_factory=dict)
 
     def options(self) -> str:
         opts = []
@@ -133,6 +138,9 @@ class Header:
             opts.append("--no-arm")
         if self.scene:
             opts += ["--scene", self.scene]
+        for key in ARM_OPTIONS:
+            if self.arm.get(key):
+                opts += ["--" + key.replace("_", "-"), self.arm[key]]
         for d in self.lib:
             opts += ["-I", d]
         return " ".join(shlex.quote(o) for o in opts)
@@ -162,6 +170,10 @@ def read_header(text: str) -> Header:
                     h.no_arm = True
                 elif w == "--scene" and i + 1 < len(words):
                     h.scene = words[i + 1]
+                    i += 1
+                elif w.startswith("--arm") and w[2:].replace("-", "_") in ARM_OPTIONS \
+                        and i + 1 < len(words):
+                    h.arm[w[2:].replace("-", "_")] = words[i + 1]
                     i += 1
                 elif w in ("-I", "--lib") and i + 1 < len(words):
                     h.lib.append(words[i + 1])

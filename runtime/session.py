@@ -83,7 +83,7 @@ class _Snapshot:
 class Session:
     """One session: run statements, keep state, talk to the arm."""
 
-    def __init__(self, *, arm="default", scene: str | None = None,
+    def __init__(self, *, arm="default", scene: str | None = None, arm_spec=None,
                  out: Callable[[str], None] | None = None,
                  warn: Callable[[PtrError], None] | None = None,
                  interactive: bool = False, search_path=(), base_dir: Path | None = None,
@@ -100,7 +100,7 @@ class Session:
                 from pydrake.geometry import Meshcat
                 meshcat = Meshcat()
                 self.view_url = meshcat.web_url()
-            arm = SimulatedArm(scene, meshcat=meshcat)
+            arm = SimulatedArm(scene, arm=arm_spec, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
                 base = arm.base_pose[:3, 3]
@@ -662,27 +662,34 @@ class Session:
         self.queue.append(HandAction("touch", st.pos, frame=st.frame, offset_m=off))
 
     def joints_si(self, values) -> np.ndarray:
-        """θ1 θ2 d3 θ4 θ5 θ6 in degrees and length units → radians and metres."""
-        q = np.array([math.radians(v) for v in values], float)
-        q[2] = values[2] * self.metres
-        return q
+        """Joint values in degrees (revolute) and the session's unit (prismatic: the Stanford
+        arm's d3) → radians and metres."""
+        kinds = self.arm.joint_kinds
+        return np.array([v * self.metres if k == "prismatic" else math.radians(v)
+                         for v, k in zip(values, kinds)], float)
 
     def joints_user(self, q) -> list[float]:
-        out = [math.degrees(v) for v in q]
-        out[2] = float(q[2]) / self.metres
-        return out
+        kinds = self.arm.joint_kinds
+        return [float(v) / self.metres if k == "prismatic" else math.degrees(v)
+                for v, k in zip(q, kinds)]
 
     def _x_HandJoints(self, st: A.HandJoints) -> None:
         if self.has_arm and not self.arm.simulated_operator:
             raise PtrRuntimeError(f"hand joints: {self.arm.name} is a live robot; no simulated person "
                                   "pushes it", hint="guide it by hand instead: free, then Enter "
                                   "when it is there")
+        dof, kinds = self.arm.dof, self.arm.joint_kinds
+        if len(st.values) != dof:
+            names = " ".join(("d" if k == "prismatic" else "θ") + str(i + 1)
+                             for i, k in enumerate(kinds))
+            raise PtrRuntimeError(f"hand joints: {self.arm.name} has {dof} joints, so hand "
+                                  f"joints takes {dof} numbers ({names}), not {len(st.values)}")
         q = self.joints_si([self._atom(a) for a in st.values])
         lo, hi = self.arm.joint_limits
         lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
-        for i in range(6):
+        for i in range(dof):
             if not (lo[i] - 1e-12 <= q[i] <= hi[i] + 1e-12):
-                unit = self.units if i == 2 else "degrees"
+                unit = self.units if kinds[i] == "prismatic" else "degrees"
                 raise PtrRuntimeError(
                     f"joint {i + 1} value {st.values[i].value:g} is outside its range "
                     f"{lo_u[i]:g} … {hi_u[i]:g} {unit}", st.values[i].pos)

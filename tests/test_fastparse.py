@@ -103,6 +103,7 @@ EDGE = [
     "set noise .1", "set noise $s", "set seed 3", "set speed 3", "set noise v", "hand touch x",
     "hand touch x::y v 0 0 1", "hand touch t", "hand touch new", "hand touch x.y",
     "hand touch 5", "hand touch x v 1 2 3 v 1 2 3", "hand joints 1 2 3 4 5 6",
+    "hand joints 1 2 3 4 5 6 7", "hand joints 1 2 3 4 5 6 7 8",
     "hand joints 1 2 3 4 5", "hand joints $a 2 3 4 5 6", "hand bend v 1 2 3", "hand bend 1",
     "hand wave", "hand rigid x", "foo", "foo 1 x \"s\" a::b $p", "foo new", "foo x:",
     "foo.bar", "end", "macro", "macro m = a:←1", "macro m $a $b = a:←$a; b:←$b",

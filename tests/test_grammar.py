@@ -391,7 +391,7 @@ def test_use():
     ("c:∨", 1, 1, ["no register C:"]),
     ("new rigid", 1, 5, ["RIGID", "command word"]),
     ("a:←1\n{ unclosed\nb", 2, 1, ["comment", "never closed"]),
-    ("hand joints 1 2 3", 1, 6, ["six numbers", "got 3"]),
+    ("hand joints 1 2 3", 1, 6, ["one number per joint", "six", "or seven", "got 3"]),
     ("set units furlongs", 1, 11, ["inches, cm, mm or m"]),
     ("set colour 3", 1, 5, ["no setting", "colour"]),
     ("n:+", 1, 1, ["stacks A: and B:", "N:"]),

@@ -1,9 +1,10 @@
 """The simulated workcell (Drake): an arm welded into a world of parts, and a simulated person.
 
 `SimulatedArm` owns one Drake diagram (a discrete `MultibodyPlant` and its `SceneGraph`), built
-once from a scene file: the arm (the Stanford arm, ``stanford_arm.sdf``, made from the classic
-DH table) welded into a world of parts whose frames (``bracket``, ``bracket::bore``, ...) are the
-scene frames a user points at.  It models the *physical* truth: the joints, the bendy pointer's
+once from a scene file and an arm: by default the Stanford arm (``stanford_arm.sdf``, made from
+the classic DH table, with its closed-form IK), or any 6- or 7-joint arm from its URDF or
+SDFormat description (`ArmSpec`; Drake's IK), welded into a world of parts whose frames
+(``bracket``, ``bracket::bore``, ...) are the scene frames a user points at.  It models the *physical* truth: the joints, the bendy pointer's
 real tip offset, and collisions.  What the pointing system believes (the POINTER node) lives
 elsewhere.
 
@@ -17,6 +18,7 @@ Drake is imported lazily (inside `SimulatedArm`), so importing this module costs
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -29,6 +31,8 @@ from pointing.runtime.kinematics import INCH, pose_error, rot_axis, rot_between
 
 __all__ = [
     "SimulatedArm",
+    "ArmSpec",
+    "BUILTIN_ARMS",
     "ARM_MODEL",
     "JOINT_LABELS",
     "NOMINAL_TIP_OFFSET",
@@ -60,26 +64,97 @@ PATH_STEP_CARTESIAN = 0.01  # bound on the motion of any point of the arm betwee
 _LEVER = np.array([1.9, 1.8, 1.0, 0.35, 0.35, 0.1])
 
 
+#: Arms shipped with pointing, by the name ``--arm`` accepts for them.
+BUILTIN_ARMS = {"stanford": None, "fr3": "fr3.urdf"}
+#: The name of the world frame where a scene mounts the arm (docs/scene.md).
+MOUNT_FRAME = "arm_mount"
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """Which arm the workcell holds, and how it is mounted (docs/scene.md).
+
+    ``file``: a URDF or SDFormat robot description, or a built-in name (``fr3``,
+    ``stanford``); None is the Stanford arm.  ``flange``: the link or frame of the arm that is
+    ARM (default: the tip link of its one chain).  ``base``: the root link's pose in the world
+    (default: the scene's ``arm_mount`` frame, else the default workstation's place).
+    ``pointer``: the pointer's mount in ARM's frame (default: the identity, so the pointer
+    sticks out along ARM's +z)."""
+    file: str | None = None
+    flange: str | None = None
+    base: np.ndarray | None = None
+    pointer: np.ndarray | None = None
+
+    @property
+    def is_stanford(self) -> bool:
+        return self.file is None or str(self.file).lower() == "stanford"
+
+    @classmethod
+    def from_options(cls, file=None, flange=None, base=None, pointer=None) -> "ArmSpec":
+        """From the command line's words: ``base`` and ``pointer`` are ``"X Y Z [ROLL PITCH
+        YAW]"`` in metres and degrees (SDFormat's ``<pose degrees="true">``)."""
+        return cls(file, flange, None if base is None else pose_from_text(base, "--arm-base"),
+                   None if pointer is None else pose_from_text(pointer, "--arm-pointer"))
+
+    def options(self) -> list[str]:
+        """The command-line words that give this arm (for a journal's header)."""
+        words = []
+        if self.file is not None:
+            words += ["--arm", str(self.file)]
+        if self.flange is not None:
+            words += ["--arm-flange", self.flange]
+        for flag, T in (("--arm-base", self.base), ("--arm-pointer", self.pointer)):
+            if T is not None:
+                words += [flag, pose_text(T)]
+        return words
+
+
+def pose_from_text(text: str, what: str) -> np.ndarray:
+    """``"X Y Z [ROLL PITCH YAW]"`` (metres, degrees; R = Rz(yaw) Ry(pitch) Rx(roll)) → 4x4."""
+    try:
+        v = [float(w) for w in str(text).replace(",", " ").split()]
+    except ValueError:
+        v = []
+    if len(v) not in (3, 6) or not all(math.isfinite(x) for x in v):
+        raise ArmError(f"{what} takes 3 or 6 numbers, \"X Y Z [ROLL PITCH YAW]\" (metres, "
+                       f"degrees), not {text!r}", "input")
+    r, p, y = (math.radians(a) for a in (v[3:] or [0.0, 0.0, 0.0]))
+    T = np.eye(4)
+    T[:3, :3] = (rot_axis(np.array([0.0, 0.0, 1.0]), y) @ rot_axis(np.array([0.0, 1.0, 0.0]), p)
+                 @ rot_axis(np.array([1.0, 0.0, 0.0]), r))
+    T[:3, 3] = v[:3]
+    return T
+
+
+def pose_text(T: np.ndarray) -> str:
+    """The inverse of `pose_from_text`."""
+    R = T[:3, :3]
+    p = math.asin(max(-1.0, min(1.0, -R[2, 0])))
+    r, y = math.atan2(R[2, 1], R[2, 2]), math.atan2(R[1, 0], R[0, 0])
+    return " ".join(f"{x + 0.0:.12g}" for x in (*T[:3, 3], *(math.degrees(a) for a in (r, p, y))))
+
+
 def _models_dir():
     from importlib.resources import files
     return files("pointing.runtime.models")
 
 
 class SimulatedArm(Manipulator):
-    """The simulated Stanford arm and its workcell.
+    """A simulated arm in its workcell.
 
-    ``SimulatedArm()`` loads the default workstation (``workstation.sdf``);
-    ``SimulatedArm(path)`` loads a user scene (an SDFormat world or model, see docs/scene.md).
-    `meshcat`, if given (a ``pydrake.geometry.Meshcat``), gets a visualizer, redrawn whenever
-    the arm moves.
+    ``SimulatedArm()`` loads the default workstation (``workstation.sdf``) with the Stanford
+    arm; ``SimulatedArm(path)`` loads a user scene (an SDFormat world or model, see
+    docs/scene.md); ``arm=ArmSpec("fr3")`` (or a robot description's path) puts another arm
+    where the scene mounts one.  `meshcat`, if given (a ``pydrake.geometry.Meshcat``), gets a
+    visualizer, redrawn whenever the arm moves.
     """
 
     name = "Stanford arm (simulated)"
     live = False
     simulated_operator = True
 
-    def __init__(self, scene_path: str | Path | None = None, *, meshcat=None,
-                 time_step: float = 1e-3):
+    def __init__(self, scene_path: str | Path | None = None, *, arm: ArmSpec | None = None,
+                 meshcat=None, time_step: float = 1e-3):
         from importlib.resources import as_file
 
         from pydrake.multibody.parsing import Parser
@@ -87,6 +162,9 @@ class SimulatedArm(Manipulator):
         from pydrake.math import RigidTransform
         from pydrake.systems.framework import DiagramBuilder
 
+        spec = arm or ArmSpec()
+        self.spec = spec
+        self._stanford = spec.is_stanford
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
         parser = Parser(plant)
@@ -101,31 +179,82 @@ class SimulatedArm(Manipulator):
                 if not scene.is_file():
                     raise ArmError(f"cannot load scene {scene}: no such file", "scene")
             self.scene_path = scene
+            arm_file = None
+            if not self._stanford:
+                builtin = BUILTIN_ARMS.get(str(spec.file).lower())
+                arm_file = (models_path / builtin if builtin else
+                            Path(str(spec.file)).expanduser())
+                if not arm_file.is_file():
+                    raise ArmError(f"cannot load the arm {spec.file}: no such file (give a URDF "
+                                   f"or SDFormat file, or one of: "
+                                   f"{', '.join(sorted(BUILTIN_ARMS))})", "scene")
+                self.name = ("Franka FR3 (simulated)" if builtin == "fr3.urdf" else
+                             f"{arm_file.stem} (simulated)")
             try:
                 parser.AddModels(str(scene))
-                if not plant.HasModelInstanceNamed(ARM_MODEL):
-                    # A scene without the arm: add it, welded where the default scene has it.
-                    (arm,) = parser.AddModels(str(models_path / "stanford_arm.sdf"))
-                    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", arm),
-                                     RigidTransform(DEFAULT_BASE_POSITION))
-                arm = plant.GetModelInstanceByName(ARM_MODEL)
-                for name in ("base", "link6", *JOINT_NAMES):
-                    if not (plant.HasFrameNamed(name, arm) or plant.HasJointNamed(name, arm)):
-                        raise ArmError(f"cannot load scene {scene}: its model {ARM_MODEL!r} is "
-                                       f"not the Stanford arm (it has no {name!r}); include "
-                                       "package://pointing/stanford_arm.sdf", "scene")
+            except Exception as exc:  # Drake raises RuntimeError with the parser's diagnostic
+                raise ArmError(f"cannot load scene {scene}: {exc}", "scene") from exc
+            mount = self._mount(plant, spec, scene)
+            try:
+                if self._stanford:
+                    if not plant.HasModelInstanceNamed(ARM_MODEL):
+                        # A scene without the arm: add it, welded where the scene mounts it.
+                        (arm_model,) = parser.AddModels(str(models_path / "stanford_arm.sdf"))
+                        plant.WeldFrames(plant.world_frame(),
+                                         plant.GetFrameByName("base", arm_model),
+                                         RigidTransform(mount))
+                    elif spec.base is not None:
+                        raise ArmError(f"scene {scene} welds the Stanford arm itself; a base "
+                                       "pose cannot be given too", "scene")
+                    arm_model = plant.GetModelInstanceByName(ARM_MODEL)
+                    for name in ("base", "link6", *JOINT_NAMES):
+                        if not (plant.HasFrameNamed(name, arm_model)
+                                or plant.HasJointNamed(name, arm_model)):
+                            raise ArmError(
+                                f"cannot load scene {scene}: its model {ARM_MODEL!r} is not the "
+                                f"Stanford arm (it has no {name!r}); include "
+                                "package://pointing/stanford_arm.sdf", "scene")
+                    root, flange = plant.GetBodyByName("base", arm_model), \
+                        plant.GetFrameByName("link6", arm_model)
+                else:
+                    if plant.HasModelInstanceNamed(ARM_MODEL):
+                        raise ArmError(f"scene {scene} includes the Stanford arm; to use another "
+                                       f"arm, mark its place with a frame named {MOUNT_FRAME!r} "
+                                       "instead (docs/scene.md)", "scene")
+                    try:
+                        models = parser.AddModels(str(arm_file))
+                    except Exception as exc:
+                        raise ArmError(f"cannot load the arm {arm_file}: {exc}", "scene") from exc
+                    if len(models) != 1:
+                        raise ArmError(f"the arm {arm_file} holds {len(models)} models; it must "
+                                       "hold one robot", "scene")
+                    arm_model = models[0]
+                    root, flange = self._chain(plant, arm_model, arm_file, spec.flange)
+                    plant.WeldFrames(plant.world_frame(), root.body_frame(),
+                                     RigidTransform(mount))
+                self._pointer_mount = np.eye(4) if spec.pointer is None else \
+                    as_pose(spec.pointer, "the pointer mount")
+                if not self._stanford:
+                    self._add_pointer_visual(plant, flange)
                 plant.Finalize()
             except ArmError:
                 raise
-            except Exception as exc:  # Drake raises RuntimeError with the parser's diagnostic
+            except Exception as exc:
                 raise ArmError(f"cannot load scene {scene}: {exc}", "scene") from exc
-        if plant.num_positions() != 6 or plant.num_positions(arm) != 6:
+        self._arm = arm_model
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm_model)
+                  if plant.get_joint(j).num_positions() > 0]
+        n_arm = plant.num_positions(arm_model)
+        if plant.num_positions() != n_arm:
             free = [plant.get_body(b).scoped_name().to_string()
                     for b in plant.GetFloatingBaseBodies()]
             raise ArmError(
                 f"scene {scene}: only the arm may move, but these bodies are free: "
                 f"{', '.join(free) or '(unknown)'}; make parts <static>true</static> and weld "
-                f"{ARM_MODEL}::base to the world", "scene")
+                f"the arm's base to the world", "scene")
+        self._joint_info(joints, n_arm, arm_file or scene)
+        if not self._stanford:
+            self._filter_adjacent(plant, scene_graph, arm_model)
         if meshcat is not None:
             from pydrake.geometry import MeshcatVisualizer
             MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
@@ -133,28 +262,156 @@ class SimulatedArm(Manipulator):
         self._diagram = builder.Build()
         self._plant = plant
         self._scene_graph = scene_graph
-        self._arm = arm
         # The diagram context that always holds the current joints, and one for queries.
         self._context = self._diagram.CreateDefaultContext()
         self._plant_context = plant.GetMyContextFromRoot(self._context)
         self._work = self._diagram.CreateDefaultContext()
         self._work_plant = plant.GetMyContextFromRoot(self._work)
-        self._arm_frame = plant.GetFrameByName("link6", arm)
-        self._X_WB = plant.GetFrameByName("base", arm).CalcPoseInWorld(
-            self._work_plant).GetAsMatrix4()
+        self._arm_frame = flange
+        self._X_WB = root.body_frame().CalcPoseInWorld(self._work_plant).GetAsMatrix4()
         self._X_BW = np.linalg.inv(self._X_WB)
         self._lower = np.array(plant.GetPositionLowerLimits(), dtype=float)
         self._upper = np.array(plant.GetPositionUpperLimits(), dtype=float)
-        self._tip_offset = NOMINAL_TIP_OFFSET.copy()
+        self._nominal_tip = (self._pointer_mount[:3, :3] @ NOMINAL_TIP_OFFSET
+                             + self._pointer_mount[:3, 3])
+        self._tip_offset = self._nominal_tip.copy()
         self._rng = np.random.default_rng(0)
         self._frames = self._collect_scene_frames()
-        self._check_arm_model()
+        if self._stanford:
+            self._check_arm_model()
+            self._ik = None
+        else:
+            from pointing.runtime.arms.ik import DrakeIK
+            self._ik = DrakeIK(plant, flange, self._lower, self._upper, self._weight)
+        self._levers = self._lever_arms()
         if "fiducial" not in self._frames:
             raise ArmError(f"scene {scene}: there is no frame named 'fiducial' (the fiducial "
                            "mark the pointer is calibrated on)", "scene")
         self._home = self._find_home()
         self._q = self._home.copy()
-        plant.SetPositions(self._plant_context, arm, self._q)
+        plant.SetPositions(self._plant_context, arm_model, self._q)
+
+    # --- Building: the mount, the chain, the joints -----------------------------------------
+    @staticmethod
+    def _mount(plant, spec: ArmSpec, scene: Path) -> np.ndarray:
+        """Where the arm's root link goes: the given base pose, else the scene's mount frame,
+        else the default workstation's place."""
+        if spec.base is not None:
+            return as_pose(spec.base, "the arm's base pose")
+        from pydrake.multibody.tree import world_model_instance
+        if plant.HasFrameNamed(MOUNT_FRAME, world_model_instance()):
+            frame = plant.GetFrameByName(MOUNT_FRAME, world_model_instance())
+            if frame.body().index() != plant.world_body().index():
+                raise ArmError(f"scene {scene}: the frame {MOUNT_FRAME!r} must be fixed to the "
+                               "world", "scene")
+            return frame.GetFixedPoseInBodyFrame().GetAsMatrix4()
+        T = np.eye(4)
+        T[:3, 3] = DEFAULT_BASE_POSITION
+        return T
+
+    @staticmethod
+    def _chain(plant, model, path, flange_name: str | None):
+        """(root body, flange frame) of the one kinematic chain of ``model``."""
+        bodies = [plant.get_body(b) for b in plant.GetBodyIndices(model)]
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(model)]
+        parent_of = {}
+        for j in joints:
+            if j.parent_body().index() == plant.world_body().index():
+                raise ArmError(f"the arm {path} welds itself to the world (joint "
+                               f"{j.name()!r}); remove that joint and its 'world' link: the "
+                               "workcell mounts the arm (docs/scene.md)", "scene")
+            parent_of[j.child_body().index()] = j
+        roots = [b for b in bodies if b.index() not in parent_of]
+        if len(roots) != 1:
+            raise ArmError(f"the arm {path} is not one tree of links (it has "
+                           f"{len(roots)} root links: "
+                           f"{', '.join(b.name() for b in roots)})", "scene")
+        root = roots[0]
+
+        def path_joints(body):
+            out = []
+            while body.index() in parent_of:
+                j = parent_of[body.index()]
+                out.append(j)
+                body = j.parent_body()
+            return out
+
+        moving = {j.index() for j in joints if j.num_positions() > 0}
+        if flange_name is not None:
+            if not plant.HasFrameNamed(flange_name, model):
+                names = sorted({b.name() for b in bodies} | {
+                    plant.get_frame(f).name() for f in plant.GetFrameIndices(model)
+                    if not plant.get_frame(f).name().startswith("__")})
+                raise ArmError(f"the arm {path} has no link or frame {flange_name!r} for the "
+                               f"flange; it has: {', '.join(names)}", "scene")
+            flange = plant.GetFrameByName(flange_name, model)
+        else:
+            parents = {j.parent_body().index() for j in joints}
+            leaves = [b for b in bodies if b.index() not in parents]
+            full = [b for b in leaves
+                    if moving <= {j.index() for j in path_joints(b)}]
+            if len(full) != 1:
+                raise ArmError(
+                    f"the arm {path} has no one tip link after all its joints (tip links: "
+                    f"{', '.join(b.name() for b in (full or leaves))}); name the flange with "
+                    "--arm-flange", "scene")
+            flange = full[0].body_frame()
+        on_path = {j.index() for j in path_joints(flange.body())}
+        off = [plant.get_joint(j).name() for j in sorted(moving - on_path)]
+        if off:
+            raise ArmError(f"the arm {path}: the joints {', '.join(off)} do not move the flange "
+                           f"{flange.name()!r} (a hand's fingers?); give a description of the "
+                           "arm alone", "scene")
+        return root, flange
+
+    def _joint_info(self, joints, n: int, path) -> None:
+        """Labels, kinds and distance weights of the arm's joints (in position order)."""
+        if self._stanford:
+            self._labels = JOINT_LABELS
+            self._kinds = tuple("prismatic" if i == K.PRISMATIC else "revolute"
+                                for i in range(6))
+            self._weight = K.STANFORD_WEIGHT.copy()
+            return
+        kinds, labels = [None] * n, [None] * n
+        for j in joints:
+            kind = j.type_name()
+            if kind not in ("revolute", "prismatic") or j.num_positions() != 1:
+                raise ArmError(f"the arm {path}: joint {j.name()!r} is a {kind} joint; an arm's "
+                               "joints must be revolute or prismatic", "scene")
+            i = j.position_start() - min(jj.position_start() for jj in joints)
+            kinds[i] = kind
+            labels[i] = f"joint {i + 1} ({j.name()})"
+        if n not in (6, 7):
+            raise ArmError(f"the arm {path} has {n} joints; an arm of 6 or 7 joints is needed",
+                           "scene")
+        self._labels, self._kinds = tuple(labels), tuple(kinds)
+        self._weight = np.array([2.0 if k == "prismatic" else 1.0 for k in kinds])
+
+    def _add_pointer_visual(self, plant, flange) -> None:
+        """The bendy pointer's wire, drawn nominal and straight (visual only: it is what
+        touches parts, so it has no collision geometry)."""
+        from pydrake.geometry import Cylinder
+        from pydrake.math import RigidTransform
+        X_BF = flange.GetFixedPoseInBodyFrame().GetAsMatrix4()
+        length = float(NOMINAL_TIP_OFFSET[2])
+        X_FG = self._pointer_mount.copy()
+        X_FG[:3, 3] = X_FG[:3, 3] + X_FG[:3, :3] @ np.array([0.0, 0.0, length / 2])
+        plant.RegisterVisualGeometry(flange.body(), RigidTransform(X_BF @ X_FG),
+                                     Cylinder(0.002, length), "pointer_wire",
+                                     np.array([0.75, 0.75, 0.78, 1.0]))
+
+    @staticmethod
+    def _filter_adjacent(plant, scene_graph, model) -> None:
+        """No collisions between a link and the next one (they touch or overlap by design)."""
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+        manager = scene_graph.collision_filter_manager()
+        for j in plant.GetJointIndices(model):
+            joint = plant.get_joint(j)
+            a = plant.GetCollisionGeometriesForBody(joint.parent_body())
+            b = plant.GetCollisionGeometriesForBody(joint.child_body())
+            if a and b:
+                manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+                    GeometrySet(a), GeometrySet(b)))
 
     # --- Drake objects (for the 3-D view) --------------------------------------------------
     @property
@@ -181,19 +438,19 @@ class SimulatedArm(Manipulator):
     # --- Joints -------------------------------------------------------------------------
     @property
     def dof(self) -> int:
-        return 6
+        return len(self._kinds)
 
     @property
     def joint_labels(self) -> tuple[str, ...]:
-        return JOINT_LABELS
+        return self._labels
 
     @property
     def joint_kinds(self) -> tuple[str, ...]:
-        return tuple("prismatic" if i == K.PRISMATIC else "revolute" for i in range(6))
+        return self._kinds
 
     @property
     def q(self) -> np.ndarray:
-        """The current joints (θ1, θ2, d3, θ4, θ5, θ6) in rad and m."""
+        """The current joints in rad and m (the Stanford arm: θ1, θ2, d3, θ4, θ5, θ6)."""
         return self._q.copy()
 
     @property
@@ -203,12 +460,12 @@ class SimulatedArm(Manipulator):
 
     @property
     def home_q(self) -> np.ndarray:
-        """The start configuration: boom over the empty front of the table, pointer down."""
+        """The start configuration: over the empty front of the table, pointer down."""
         return self._home.copy()
 
     @property
     def base_pose(self) -> np.ndarray:
-        """DH frame 0 (the arm base) in the world."""
+        """The arm's root link (the Stanford arm: DH frame 0) in the world."""
         return self._X_WB.copy()
 
     def _joint_text(self, i: int, value: float) -> str:
@@ -326,6 +583,64 @@ class SimulatedArm(Manipulator):
                            "package://pointing/stanford_arm.sdf", "scene")
 
     def _find_home(self) -> np.ndarray:
+        return self._find_stanford_home() if self._stanford else self._find_general_home()
+
+    def _find_general_home(self) -> np.ndarray:
+        """The start configuration of any arm: the pointer straight down, its tip 7 in above
+        the base's plane and half the arm's reach out, the first of a few headings (+x of the
+        base first: the empty front right of the default table) that is clear."""
+        base = self._X_WB
+        reach = self._reach
+        down = np.array([0.0, 0.0, -1.0])
+        blocked = False
+        for heading in (0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0):
+            a = math.radians(heading)
+            point = base[:3, :3] @ np.array([0.5 * reach * math.cos(a),
+                                             0.5 * reach * math.sin(a), 7 * INCH]) + base[:3, 3]
+            q = self._ik.solve_touch(point, down, self._nominal_tip,
+                                     self._mid_q(), restarts=4)
+            if q is None:
+                continue
+            if not self.collision_pairs(q):
+                return np.clip(np.round(q, 12) + 0.0, self._lower, self._upper)
+            blocked = True
+        raise ArmError(f"scene {self.scene_path}: the arm has no clear start configuration "
+                       + ("(something occupies the space around its base)" if blocked else
+                          "(it cannot point straight down in front of its base)"), "scene")
+
+    def _mid_q(self) -> np.ndarray:
+        lo = np.where(np.isfinite(self._lower), self._lower, -math.pi)
+        hi = np.where(np.isfinite(self._upper), self._upper, math.pi)
+        return 0.5 * (lo + hi)
+
+    def _lever_arms(self) -> np.ndarray:
+        """For each joint, a bound on how far from its axis any point of the arm can be (for
+        the path sampling), and the arm's reach (the flange's farthest from the base)."""
+        if self._stanford:
+            self._reach = 1.9
+            return _LEVER
+        plant, ctx = self._plant, self._work_plant
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(self._arm)
+                  if plant.get_joint(j).num_positions() > 0]
+        joints.sort(key=lambda j: j.position_start())
+        rng = np.random.default_rng(1)
+        lo = np.where(np.isfinite(self._lower), self._lower, -math.pi)
+        hi = np.where(np.isfinite(self._upper), self._upper, math.pi)
+        lever, reach = np.zeros(len(joints)), 0.0
+        prismatic = np.array([k == "prismatic" for k in self._kinds])
+        for _ in range(200):
+            plant.SetPositions(ctx, self._arm, rng.uniform(lo, hi))
+            tip = self._arm_frame.CalcPoseInWorld(ctx).translation()
+            reach = max(reach, float(np.linalg.norm(tip - self._X_WB[:3, 3])))
+            for i, j in enumerate(joints):
+                o = j.frame_on_child().CalcPoseInWorld(ctx).translation()
+                lever[i] = max(lever[i], float(np.linalg.norm(tip - o)))
+        self._reach = reach
+        # the flange's distance, plus the pointer and the links' girth; a prismatic joint
+        # moves every point by its own motion
+        return np.where(prismatic, 1.0, lever + 0.3)
+
+    def _find_stanford_home(self) -> np.ndarray:
         """The start configuration: boom 20° above horizontal, 0.55 m out, pointer straight
         down, tip about 7 in above the table.  In the default workstation the boom points
         along +x, over the empty front right of the table; a user scene that puts something
@@ -381,7 +696,7 @@ class SimulatedArm(Manipulator):
         if body is None:
             return inspector.GetName(geometry_id)
         if body.model_instance() == self._arm:
-            return LINK_LABELS.get(body.name(), body.name())
+            return LINK_LABELS.get(body.name(), body.name()) if self._stanford else body.name()
         model = self._plant.GetModelInstanceName(body.model_instance())
         return model.lstrip("_") if model.startswith("_") else model
 
@@ -395,9 +710,10 @@ class SimulatedArm(Manipulator):
         q_from = self._joints(q_from, "the start joints")
         q_to = self._joints(q_to, "the end joints")
         dq = q_to - q_from
-        n = max(np.max(np.abs(dq[K.REVOLUTE])) / PATH_STEP_REVOLUTE,
-                abs(dq[K.PRISMATIC]) / PATH_STEP_PRISMATIC,
-                float(np.abs(dq) @ _LEVER) / PATH_STEP_CARTESIAN, 1.0)
+        prismatic = np.array([k == "prismatic" for k in self._kinds])
+        n = max(np.max(np.abs(dq[~prismatic]), initial=0.0) / PATH_STEP_REVOLUTE,
+                np.max(np.abs(dq[prismatic]), initial=0.0) / PATH_STEP_PRISMATIC,
+                float(np.abs(dq) @ self._levers) / PATH_STEP_CARTESIAN, 1.0)
         n = int(math.ceil(n))
         plant, ctx, arm = self._plant, self._work_plant, self._arm
         port = plant.get_geometry_query_input_port()
@@ -420,6 +736,11 @@ class SimulatedArm(Manipulator):
         target = as_pose(target_pose)
         seed = self._q if seed is None else self._joints(seed, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
+        if not self._stanford:
+            q, best = self._ik.solve(target, seed)
+            if q is None:
+                raise ArmError(self._unreachable_text(target, best), "unreachable")
+            return q
         # The closed-form solutions first (about 0.35 ms, nearest the seed first); damped
         # least squares and restarts only if there are none (singular or odd targets).
         sols = self._analytic(target, seed)
@@ -458,7 +779,11 @@ class SimulatedArm(Manipulator):
         closest = (f"the closest the solver got was {self.length_text(best[0], 3)} and "
                    f"{math.degrees(best[1]):.2f}° from the target pose (ARM at "
                    f"{self.point_text(target[:3, 3])})")
-        sols = self._analytic(target, self._q, with_limits=False)
+        if self._stanford:
+            sols = self._analytic(target, self._q, with_limits=False)
+        else:  # the pose without the joint limits: is a limit in the way?
+            q, _ = self._ik.solve(target, self._q, limits=False, restarts=2)
+            sols = [] if q is None else [q]
         if not sols:
             return f"unreachable: {closest}"
 
@@ -466,6 +791,8 @@ class SimulatedArm(Manipulator):
             return np.maximum(self._lower - q, 0) + np.maximum(q - self._upper, 0)
 
         q = min(sols, key=lambda q: float(np.sum(excess(q))))
+        if not self._stanford:  # found without limits: turns of a revolute joint are free
+            q = np.array([K.wrap(v) if k == "revolute" else v for v, k in zip(q, self._kinds)])
         i = int(np.argmax(excess(q)))
         return (f"unreachable: {closest}; the pose needs {self.joint_labels[i]} = "
                 f"{self._joint_text(i, q[i])}, outside its range "
@@ -556,6 +883,16 @@ class SimulatedArm(Manipulator):
         seen_reach = False
         blocked: list[tuple[str, str]] = []
         for d in directions:
+            if not self._stanford:
+                q = self._ik.solve_touch(point, d, offset, self._q)
+                if q is None:
+                    continue
+                seen_reach = True
+                pairs = self.collision_pairs(q)
+                if not pairs:
+                    return q
+                blocked = blocked or pairs
+                continue
             R0 = rot_between(u, d)
             best, best_cost = None, math.inf
             for k in range(24):

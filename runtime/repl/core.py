@@ -158,10 +158,10 @@ def _spec_text(spec) -> str:
     raise PtrRuntimeError(f"edit takes a node, not ${getattr(spec, 'name', '?').lower()}")
 
 
-def _joint_text(q, metres: float) -> str:
-    vals = [math.degrees(float(v)) for v in q]
-    vals[2] = float(q[2]) / metres
-    return " ".join(fmt_number(v) for v in vals)
+def _joint_text(q, metres: float, kinds) -> str:
+    """Joints as ``hand joints`` takes them: degrees, and lengths for prismatic joints."""
+    return " ".join(fmt_number(float(v) / metres if k == "prismatic" else math.degrees(float(v)))
+                    for v, k in zip(q, kinds))
 
 
 # -- what the screen shows -------------------------------------------------------
@@ -358,7 +358,7 @@ class ReplCore:
                 "differ (see docs/repl.md)", stmt.pos, severity="warning"))
             lines.append("# warning: this macro queues hand actions itself; replay may differ")
         for q in self._jogs:
-            lines.append(f"hand joints {_joint_text(q, m)}  # where the person left the arm "
+            lines.append(f"hand joints {_joint_text(q, m, self.session.arm.joint_kinds)}  # where the person left the arm "
                          f"(jog), for the {word} below")
         if isinstance(stmt, A.Edit):
             lines += self._edit_journal(stmt, text)
@@ -411,7 +411,7 @@ class ReplCore:
                     q = next(jogs, None)
                     if q is None:  # pragma: no cover - the same expansion ran
                         return None
-                    out.append(f"hand joints {_joint_text(q, metres)}  # where the person "
+                    out.append(f"hand joints {_joint_text(q, metres, self.session.arm.joint_kinds)}  # where the person "
                                f"left the arm (jog)")
             try:
                 out.append(format_statement(p))
@@ -448,18 +448,17 @@ class ReplCore:
         lines = ["# the arm moved during a statement that failed; these put it where it was left"]
         queued = list(s.queue)  # as the failed statement left it (restored)
         lines += ["free  # carry out a queued hand action, as the failed statement did"] * len(queued)
-        lines += [f"hand joints {_joint_text(q1, m)}", "free"]
+        lines += [f"hand joints {_joint_text(q1, m, s.arm.joint_kinds)}", "free"]
         for act in queued:
             lines.append(self._action_text(act, m))
         self._write(lines)
 
-    @staticmethod
-    def _action_text(act, metres: float) -> str:
+    def _action_text(self, act, metres: float) -> str:
         if act.kind == "touch":
             off = np.asarray(act.offset_m if act.offset_m is not None else np.zeros(3)) / metres
             tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off)
             return f"hand touch {act.frame}{tail}"
-        return f"hand joints {_joint_text(act.q, metres)}"
+        return f"hand joints {_joint_text(act.q, metres, self.session.arm.joint_kinds)}"
 
     # -- feeding lines ---------------------------------------------------------
     def feed_line(self, feeder: "Feeder", line: str, on_error: Callable[[PtrError], None], *,
@@ -535,8 +534,9 @@ class ReplCore:
         if s.has_arm:
             q = s.arm.q
             u = s.joints_user(q)
-            joints = (f"θ1 {u[0]:.2f}  θ2 {u[1]:.2f}  d3 {u[2]:.3f}  θ4 {u[3]:.2f}  "
-                      f"θ5 {u[4]:.2f}  θ6 {u[5]:.2f}")
+            joints = "  ".join(
+                f"{'d' if k == 'prismatic' else 'θ'}{i + 1} {v:.{3 if k == 'prismatic' else 2}f}"
+                for i, (v, k) in enumerate(zip(u, s.arm.joint_kinds)))
         return View(tuple(rows), n_line, tuple(arithmetic_region(s)), s.units, s.dirty,
                     len(s.queue), tuple(sorted(names)),
                     tuple(n.lower() for n in s.table.names()), joints)

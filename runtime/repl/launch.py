@@ -31,9 +31,9 @@ def _history():
 
 
 def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path,
-                 view: bool = False):
+                 view: bool = False, arm_spec=None):
     from pointing.runtime.session import Session
-    session = Session(arm=None if no_arm else "default", scene=scene,
+    session = Session(arm=None if no_arm else "default", scene=scene, arm_spec=arm_spec,
                       search_path=[Path(d) for d in lib], base_dir=base_dir,
                       view=view and not no_arm)
     if session.view_url:
@@ -69,9 +69,16 @@ def main(args) -> int:
               f"now looked for in {base_dir}", file=err)
     if not pipe and not no_arm:
         print("starting the arm (Drake)…", flush=True)
+    from pointing.runtime.cli import arm_spec
+    arm_words = {k: getattr(args, k, None) for k in J.ARM_OPTIONS}
+    if not any(arm_words.values()):
+        arm_words = dict(header.arm)
+    if arm_words.get("arm") and Path(arm_words["arm"]).expanduser().is_file():
+        arm_words["arm"] = str(Path(arm_words["arm"]).expanduser().resolve())
     try:
         session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
-                               view=bool(getattr(args, "view", False)))
+                               view=bool(getattr(args, "view", False)),
+                               arm_spec=None if no_arm else arm_spec(args, header))
     except PtrError as e:
         print(e.render(), file=err)
         return 2
@@ -96,7 +103,8 @@ def main(args) -> int:
 
     # The journal.
     own = J.Header(folder=str(base_dir), scene=str(Path(scene).resolve()) if scene else None,
-                   no_arm=no_arm, lib=[str(Path(d).resolve()) for d in lib])
+                   no_arm=no_arm, lib=[str(Path(d).resolve()) for d in lib],
+                   arm={k: v for k, v in arm_words.items() if v})
     same = bool(args.journal and args.resume
                 and Path(args.journal).resolve() == Path(args.resume).resolve())
     try:
