@@ -164,6 +164,11 @@ def _joint_text(q, metres: float, kinds) -> str:
                     for v, k in zip(q, kinds))
 
 
+def _degrees_text(q) -> str:
+    """Revolute joints in degrees (a live robot's, for a journal's notes)."""
+    return " ".join(fmt_number(round(math.degrees(float(v)), 6)) for v in q)
+
+
 # -- what the screen shows -------------------------------------------------------
 @dataclass(frozen=True)
 class View:
@@ -357,8 +362,14 @@ class ReplCore:
                 f"{stmt.name} queues hand actions itself; the journal's replay of its jog may "
                 "differ (see docs/repl.md)", stmt.pos, severity="warning"))
             lines.append("# warning: this macro queues hand actions itself; replay may differ")
+        live = self.session.has_arm and not self.session.arm.simulated_operator
         for q in self._jogs:
-            lines.append(f"hand joints {_joint_text(q, m, self.session.arm.joint_kinds)}  # where the person left the arm "
+            if live:   # a live robot: a note (hand joints is for the simulated person)
+                lines.append(f"# the person guided the robot to joints {_degrees_text(q)}° for "
+                             f"the {word} below")
+                continue
+            lines.append(f"hand joints {_joint_text(q, m, self.session.arm.joint_kinds)}  "
+                         f"# where the person left the arm "
                          f"(jog), for the {word} below")
         if isinstance(stmt, A.Edit):
             lines += self._edit_journal(stmt, text)
@@ -411,7 +422,8 @@ class ReplCore:
                     q = next(jogs, None)
                     if q is None:  # pragma: no cover - the same expansion ran
                         return None
-                    out.append(f"hand joints {_joint_text(q, metres, self.session.arm.joint_kinds)}  # where the person "
+                    kinds = self.session.arm.joint_kinds
+                    out.append(f"hand joints {_joint_text(q, metres, kinds)}  # where the person "
                                f"left the arm (jog)")
             try:
                 out.append(format_statement(p))
@@ -445,6 +457,10 @@ class ReplCore:
         if np.array_equal(q0, q1):
             return
         m = self._metres(units0)
+        if not s.arm.simulated_operator:   # a live robot: say where it is
+            self._write([f"# the robot moved during a statement that failed; it is now at joints "
+                         f"{_degrees_text(q1)}°"])
+            return
         lines = ["# the arm moved during a statement that failed; these put it where it was left"]
         queued = list(s.queue)  # as the failed statement left it (restored)
         lines += ["free  # carry out a queued hand action, as the failed statement did"] * len(queued)
