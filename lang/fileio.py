@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import errno
 import os
-import secrets
 import stat
 from pathlib import Path
 
@@ -222,7 +221,7 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     if target != given and st is None:
         pass  # a dangling symlink: its target is created
     _clean_stale(folder, target.name)
-    tmp = folder / f".{target.name}{TMP_MARK}{os.getpid()}-{secrets.token_hex(4)}"
+    tmp = folder / f".{target.name}{TMP_MARK}{os.getpid()}-{os.urandom(4).hex()}"
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0),
                      0o666)

@@ -13,8 +13,6 @@ import math
 from functools import lru_cache
 from importlib import resources
 
-from lark import Lark, Token, Transformer
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from . import ast as A
 from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
@@ -48,23 +46,41 @@ TOKEN_WORDS = {
 }
 
 
-_comments: list[Token] = []  # filled by the lexer during one parse
+_comments: list = []  # filled by the lexer during one parse (lark Tokens)
+
+# Lark is imported only when a text needs it (the fast path does not): these names are set
+# by _import_lark().  Start-up of `ptr check` and `ptr fmt` saves the import of Lark.
+Lark = Token = UnexpectedCharacters = UnexpectedEOF = UnexpectedInput = UnexpectedToken = None
+VisitError = None
+
+
+def _import_lark() -> None:
+    global Lark, Token, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+    global VisitError
+    if Lark is None:
+        from lark import Lark as _Lark, Token as _Token
+        from lark import exceptions as E
+        Token, UnexpectedCharacters, UnexpectedEOF = _Token, E.UnexpectedCharacters, E.UnexpectedEOF
+        UnexpectedInput, UnexpectedToken, VisitError = E.UnexpectedInput, E.UnexpectedToken, E.VisitError
+        Lark = _Lark
 
 
 @lru_cache(maxsize=1)
-def _parser() -> Lark:
+def _parser():
+    _import_lark()
     text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
     return Lark(text, parser="lalr", lexer="contextual", transformer=_BUILD,
                 maybe_placeholders=False, cache=True,
                 lexer_callbacks={"COMMENT": _comments.append})
 
 
-class _Build(Transformer):
-    """Parse tree → AST, run inside the LALR parser.  Each rule's first child is a
-    token (a keyword, a register, an arrow) or a node, and gives the position."""
+class _Build:
+    """Parse tree → AST, run inside the LALR parser (Lark's inline transformer: it calls the
+    method named after each rule, and builds a Tree for a rule without one).  Each rule's
+    first child is a token (a keyword, a register, an arrow) or a node, and gives the
+    position."""
 
     def __init__(self):
-        super().__init__(visit_tokens=False)
         self.src: Source | None = None
 
     # -- helpers --------------------------------------------------------------
@@ -460,7 +476,7 @@ def parse(text: str, name: str = "<input>") -> A.Program:
 
 def parse_lark(text: str, source: Source) -> A.Program:
     """Parse with Lark only (the grammar of record; the fast path is checked against it)."""
-    parser = _parser()
+    parser = _parser()  # imports Lark
     _comments.clear()
     _BUILD.src = source
     gc_was_on = gc.isenabled()
