@@ -14,6 +14,7 @@ from .scripts import generate, statement_count
 THROUGHPUT_TARGET = 20_000      # statements per second
 CHECK_STARTUP_TARGET = 0.3      # seconds
 RUN_STARTUP_TARGET = 1.5        # seconds
+RATIO_TARGET = 4.0              # ptr check of one line over python -c pass
 
 
 def throughput(quick: bool, log) -> list[Figure]:
@@ -92,6 +93,10 @@ def _startup(quick: bool, log, work: Path) -> list[Figure]:
     ts = _cmd_times(["-c", "pass"], runs, work)
     figs.append(Figure("startup", "python -c pass, start-up (s)", median(ts), "s", None,
                        fmt="{:.3f}", shown_target="(reference)", extra={"times_s": ts}))
+    check = figs[0].value
+    figs.append(Figure("startup", "ptr check one line / python -c pass (ratio)", check / median(ts),
+                       "", ("<=", RATIO_TARGET), fmt="{:.1f}",
+                       shown_target=f"<= {RATIO_TARGET:.0f} (the same run)"))
     runs = 3 if quick else 5
     ts = _cmd_times(["-m", "pointing.runtime.cli", "run", one.name], runs, work)
     log(f"  ptr run start-up: {', '.join(f'{t:.3f}' for t in ts)} s")

@@ -212,6 +212,8 @@ def _cmd_al(args) -> int:
             if args.units:
                 model_io.convert_units(world, units, args.units, str(path))
                 units = args.units
+        import gc
+        gc.freeze()  # the model lives to the end: no collection need walk it again
         out = compile_al(world, root, units=units, include_system=args.system)
     except model_io.UnreadableModel as e:
         print(f"ptr al: {e}", file=sys.stderr)
@@ -305,6 +307,8 @@ def _cmd_run(args) -> int:
             print(f"{name}: {len(errs)} error{'s' if len(errs) != 1 else ''} found by the check; "
                   "nothing was run (--no-check runs it anyway)", file=sys.stderr)
             return 1
+    import gc
+    gc.freeze()  # the program lives to the end of the run: no collection need walk it again
     from pointing.runtime.session import Session
 
     def out(text: str) -> None:
