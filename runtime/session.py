@@ -83,13 +83,15 @@ class Session:
         self.interactive = interactive
         self.base_dir = base_dir
         self.view_url: str | None = None
+        self.tree_view = None        # the 3-D view's drawing of the tree (runtime/view.py)
         if arm == "default":
             from pointing.runtime.arm import Workcell  # Drake is imported only here
             meshcat = None
-            if view:  # the 3-D view: Drake's Meshcat, served on localhost
-                from pydrake.geometry import Meshcat
-                meshcat = Meshcat()
+            if view:  # the 3-D view: Drake's Meshcat, served on 127.0.0.1 only
+                from pointing.runtime.view import TreeView, open_meshcat
+                meshcat = open_meshcat()
                 self.view_url = meshcat.web_url()
+                self.tree_view = TreeView(meshcat)
             arm = Workcell(scene, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
@@ -119,6 +121,7 @@ class Session:
         self.cursors["M"] = [self.node_arm]
         self.cursors["K"] = []
         self.stacks: dict[str, list[Value]] = {s: [] for s in A.STACKS}
+        self.redraw_view()
 
     # -- units and the arm ----------------------------------------------------
     @property
@@ -217,9 +220,29 @@ class Session:
             self.world.rollback()
             self._restore(snap)
             self.sync_arm()
+            self.redraw_view()
             raise
         else:
             self.world.commit()
+            self.redraw_view()
+
+    def close(self) -> None:
+        """Let go of the arm and the 3-D view.  Call it on the thread that made the session:
+        Drake's Meshcat may be destroyed only there."""
+        import gc
+        arm, self.tree_view = self.arm, None
+        if self.has_arm:
+            close = getattr(arm, "close", None)
+            if close is not None:
+                close()
+        self.arm, self.has_arm = NoArm(), False
+        del arm
+        gc.collect()
+
+    def redraw_view(self) -> None:
+        """Draw the tree in the 3-D view, if there is one (it never raises)."""
+        if self.tree_view is not None:
+            self.tree_view.update(self)
 
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},

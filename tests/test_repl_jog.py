@@ -191,3 +191,62 @@ def test_ctrl_c_stops_a_statement_at_its_next_motion(workcell):
     with pytest.raises(PtrError, match="interrupted"):
         s.run(parse("dz 1").statements[0])
     assert np.allclose(workcell.q, workcell.home_q)
+
+
+def test_jog_joint_by_joint(workcell):
+    core = ReplCore(Session(arm=workcell))
+    out = {}
+
+    async def script(d):
+        q0 = workcell.q
+        d.inp.send_text("free\r")
+        await d.until(lambda: d.s.jog is not None)
+        d.inp.send_text("j2X")                     # joint mode, joint 2, + one step (2°)
+        await d.until(lambda: d.s.jog.moves == 1)
+        out["panel"] = "".join(t for _, t in d.s._jog_fragments())
+        out["dq2"] = workcell.q - q0
+        d.inp.send_text("3X")                      # d3, + one step (0.5 inches)
+        await d.until(lambda: d.s.jog.moves == 2)
+        out["dq3"] = workcell.q - q0
+        d.inp.send_text("9")                       # there is no joint 9
+        await d.until(lambda: bool(d.s.jog.message))
+        out["message"] = d.s.jog.message
+        d.inp.send_text("\r")
+        await d.until(d.s.idle)
+
+    drive(core, script)
+    assert "joint 2 (θ2)" in out["panel"] and "x/X move it" in out["panel"]
+    assert np.allclose(out["dq2"], [0, np.radians(2), 0, 0, 0, 0], atol=1e-12)
+    assert np.allclose(out["dq3"], [0, np.radians(2), 0.5 * 0.0254, 0, 0, 0], atol=1e-12)
+    assert "joints 1 … 6" in out["message"]
+
+
+def test_jog_frame_toggles_between_r_world_and_the_tool(workcell):
+    core = ReplCore(Session(arm=workcell))
+    s = core.session
+    out = {}
+
+    async def script(d):
+        await d.lines(["m:←pointer", "new rr", "|rr←t 90 0 0 0 0 0", "r:←rr"])
+        d.inp.send_text("free\r")
+        await d.until(lambda: d.s.jog is not None)
+        for frame in ("R:", "WORLD", "tool"):
+            out[frame + " panel"] = "".join(t for _, t in d.s._jog_fragments()).split("\n")[0]
+            before = s.world.abs_loc(s.node_pointer)
+            n = d.s.jog.moves
+            d.inp.send_text("X")
+            await d.until(lambda: d.s.jog.moves == n + 1)
+            after = s.world.abs_loc(s.node_pointer)
+            out[frame] = (after.p - before.p, before.R)
+            d.inp.send_text("f")
+            await asyncio.sleep(0.05)
+        d.inp.send_text("\r")
+        await d.until(d.s.idle)
+
+    drive(core, script)
+    assert "in R: RR's axes" in out["R: panel"] and "in WORLD's axes" in out["WORLD panel"]
+    assert "the tool's (POINTER) axes" in out["tool panel"]
+    assert np.allclose(out["R:"][0], [0, 0.5, 0], atol=1e-6)       # RR's x is WORLD's y
+    assert np.allclose(out["WORLD"][0], [0.5, 0, 0], atol=1e-6)
+    dp, R = out["tool"]
+    assert np.allclose(dp, 0.5 * R[:, 0], atol=1e-6)               # along the pointer's own x

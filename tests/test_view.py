@@ -1,14 +1,160 @@
-"""The 3-D view: Drake's Meshcat, served on localhost."""
+"""The 3-D view: Drake's Meshcat on 127.0.0.1 only, what it draws of the tree, and the REPL's
+worker thread driving it."""
+import gc
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 
-from pointing.runtime.session import Session
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from pointing.runtime.session import Session  # noqa: E402
+from pointing.runtime.view import TIP, TREE, TreeView  # noqa: E402
+
+from repl_support import drive, state_home  # noqa: E402,F401  (state_home: a fixture)
 
 
-def test_view_serves_the_workcell_on_localhost():
+def _listening(port: int) -> list[str]:
+    """The local addresses listening on ``port`` (from /proc/net/tcp and tcp6)."""
+    out = []
+    for name in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            rows = open(name).read().splitlines()[1:]
+        except OSError:
+            continue
+        for row in rows:
+            local, _, state = row.split()[1:4]
+            addr, p = local.split(":")
+            if int(p, 16) == port and state == "0A":       # 0A: LISTEN
+                if len(addr) == 8:
+                    out.append(".".join(str(b) for b in reversed(bytes.fromhex(addr))))
+                else:
+                    out.append(addr)
+    return out
+
+
+def test_view_serves_the_workcell_on_loopback_only():
+    # The view's address is 127.0.0.1 (it was "localhost", bound to every interface).
     s = Session(view=True, out=lambda t: None)
-    assert s.view_url.startswith("http://localhost:")
-    with urllib.request.urlopen(s.view_url, timeout=10) as r:
-        assert r.status == 200
-        assert b"meshcat" in r.read().lower()
-    s.run_text("hand touch bracket; record")  # motions redraw; nothing breaks
-    assert len(s.stacks["A"]) == 1
+    try:
+        assert s.view_url.startswith("http://127.0.0.1:")
+        port = int(s.view_url.rsplit(":", 1)[1].split("/")[0])
+        assert _listening(port) == ["127.0.0.1"]
+        with urllib.request.urlopen(s.view_url, timeout=10) as r:
+            assert r.status == 200
+            assert b"meshcat" in r.read().lower()
+        s.run_text("hand touch bracket; record")  # motions redraw; nothing breaks
+        assert len(s.stacks["A"]) == 1
+        assert s.tree_view.meshcat.HasPath(TREE + "/WORLD.ARM.POINTER")
+    finally:
+        s.close()          # on this thread, which made its Meshcat
+
+
+class FakeMeshcat:
+    """Records what the view sends."""
+
+    def __init__(self):
+        self.objects: dict[str, str] = {}
+        self.transforms: dict[str, np.ndarray] = {}
+        self.deleted: list[str] = []
+        self.calls = 0
+
+    def SetObject(self, path, shape, rgba=None):
+        self.calls += 1
+        self.objects[path] = type(shape).__name__
+
+    def SetTransform(self, path, X):
+        self.calls += 1
+        self.transforms[path] = X.GetAsMatrix4()
+
+    def Delete(self, path):
+        self.calls += 1
+        self.deleted.append(path)
+        for d in (self.objects, self.transforms):
+            for k in [k for k in d if k == path or k.startswith(path + "/")]:
+                del d[k]
+
+
+def test_tree_view_draws_each_node_the_tip_and_n_d():
+    s = Session(arm=None, out=lambda t: None)
+    fake = FakeMeshcat()
+    s.tree_view = TreeView(fake)
+    s.run_text("new bracket; |bracket←t 0 0 0 10 20 0; d:←bracket; new bore; "
+               "|bore←t 90 0 0 12 20 1; rigid; copy bracket")
+    base = TREE + "/WORLD.BRACKET"
+    # Every node a triad (three cylinders) at its absolute location, in metres.
+    for path in (base, base + ".BORE", base + "#2", base + "#2.BORE", TREE + "/WORLD",
+                 TREE + "/WORLD.ARM.POINTER"):
+        assert all(fake.objects[f"{path}/{a}"] == "Cylinder" for a in "xyz"), path
+    assert np.allclose(fake.transforms[base + ".BORE"][:3, 3], [12 * 0.0254, 20 * 0.0254, 0.0254])
+    assert np.allclose(fake.transforms[base + ".BORE"][:3, 0], [0, 1, 0], atol=1e-12)
+    # N: is the copy, D: is BRACKET; the tip is at abs(POINTER).
+    assert np.allclose(fake.transforms["/pointing/cursor/N"], fake.transforms[base + "#2"])
+    assert np.allclose(fake.transforms["/pointing/cursor/D"], fake.transforms[base])
+    assert fake.objects[TIP] == "Sphere"
+    assert np.allclose(fake.transforms[TIP], fake.transforms[TREE + "/WORLD.ARM.POINTER"])
+    # Only what changed is sent; a killed node is deleted; a failed statement redraws nothing new.
+    n = fake.calls
+    s.run_text("print 1")
+    assert fake.calls == n
+    assert s.run_text("kill n:") == 0                      # the copy
+    assert base + "#2" in fake.deleted and base + "#2.BORE" in fake.deleted
+    assert not any(k.startswith(base + "#2") for k in fake.objects)
+    assert np.allclose(fake.transforms["/pointing/cursor/N"], fake.transforms[TREE + "/WORLD"])
+    s.run_text("set units mm")                    # the same places, in other units
+    assert np.allclose(fake.transforms[base + ".BORE"][:3, 3], [12 * 0.0254, 20 * 0.0254, 0.0254])
+
+
+def test_a_failing_view_turns_itself_off_and_the_session_goes_on():
+    warnings = []
+    s = Session(arm=None, out=lambda t: None, warn=warnings.append)
+
+    class Broken(FakeMeshcat):
+        def SetTransform(self, path, X):
+            raise RuntimeError("socket gone")
+
+    s.tree_view = TreeView(Broken())
+    assert s.run_text("new a; a:←1") == 0
+    assert s.run_text("new b") == 0
+    assert len(warnings) == 1 and "3-D view stopped" in warnings[0].message
+    assert [n.pname for n in s.world.root.children()][-2:] == ["A", "B"]
+
+
+def test_repl_worker_path_with_a_view():
+    """As ptr repl --view does it: the session (and its Meshcat) made on the worker thread,
+    statements and jog steps run there; computer-made motions no longer kill the program."""
+    from pointing.runtime.repl import ReplCore
+    worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+    session = worker.submit(lambda: Session(view=True, out=lambda t: None)).result()
+    try:
+        core = ReplCore(session)
+        out = {}
+
+        async def script(d):
+            await d.lines(["hand touch bracket::bore; free", "dz 1", "m:←pointer", "dz -1",
+                           "new here; |here←|pointer"])
+            d.inp.send_text("free\r")
+            await d.until(lambda: d.s.jog is not None)
+            d.inp.send_text("Zx")
+            await d.until(lambda: d.s.jog.moves == 2)
+            d.inp.send_text("\r")
+            await d.until(d.s.idle)
+            await d.line("help")
+            out["log"] = d.s.log_text()
+            out["status"] = "".join(t for _, t in d.s._status_fragments())
+            out["running"] = d.s.app.is_running
+
+        drive(core, script, executor=worker)
+        log = "\n".join(out["log"])
+        assert "error" not in log, log
+        assert out["running"]
+        assert session.view_url.replace("http://", "") in out["status"] and session.view_url in log
+        assert len(out["status"]) <= 80
+        # Meshcat is asked only on its own thread, even here.
+        assert worker.submit(lambda: session.tree_view.meshcat.HasPath(TREE + "/WORLD.HERE")
+                             and session.tree_view.meshcat.HasPath("/pointing/cursor/N")).result()
+    finally:
+        worker.submit(session.close).result()      # Meshcat goes where it was made
+        worker.shutdown()
+        gc.collect()

@@ -44,9 +44,11 @@ HELP: dict[str, tuple[str, str]] = {
               "carried by the arm."),
     "free": ("free / joy — hand the arm to the person (jog mode here); Enter is 'stop arm'",
              "With a hand action queued, free/joy carries it out.  With none, the interactive "
-             "interpreter opens jog mode: x/X y/Y z/Z move M: along R:'s axes, a/A b/B c/C turn "
-             "it about them (about M:'s origin), + and - change the step, Enter stops the arm, "
-             "Ctrl-C cancels (the arm goes back).  The journal gets the hand joints that "
+             "interpreter opens jog mode: x/X y/Y z/Z move M: along the jog frame's axes, a/A b/B "
+             "c/C turn it about them (about M:'s origin); f switches the jog frame (R:'s node, "
+             "WORLD, the tool: M:'s own axes); j jogs joint by joint (1-6 pick the joint, x/X "
+             "move it); + and - change the step, Enter stops the arm, Ctrl-C cancels (the arm "
+             "goes back).  Set m:←pointer first to move the pointer's tip.  The journal gets the hand joints that "
              "reproduce where you left the arm."),
     "hand": ("hand touch FRAME [v x y z] | hand joints j1…j6 | hand bend v x y z — the person",
              "The simulated operator: touch a scene frame (scene lists them) with the physical "
@@ -83,7 +85,7 @@ HELP: dict[str, tuple[str, str]] = {
              "a line; Tab completes commands, macros, nodes, scene frames and files; Up/Down "
              "history; Ctrl-C cancels the line or a running motion; Ctrl-D on an empty line "
              "leaves; PageUp/PageDown scroll the tree.  In jog mode: x/X y/Y z/Z, a/A b/B c/C, "
-             "+/-, Enter, Ctrl-C."),
+             "f (frame), j (joints) and 1-6, +/-, Enter, Ctrl-C."),
 }
 HELP_ALIASES = {
     "nonrigid": "rigid", "independent": "rigid", "←": "stack", "<-": "stack", "↑": "stack",
@@ -100,10 +102,13 @@ for _op in ("+", "-", "*", "/", "cross", "--", "neg", "inverse", "magn", "dpart"
     HELP_ALIASES[_op] = "operators"
 
 
-def help_text(word: str = "", table=None) -> str:
+def help_text(word: str = "", table=None, view_url: str | None = None) -> str:
+    """``help`` (the list; with the 3-D view's address if there is one) or ``help WORD``."""
     if not word:
         lines = ["Commands (help WORD tells more; help keys lists the keys):"]
         lines += [f"  {HELP[t][0]}" for t in HELP]
+        if view_url:
+            lines.append(f"The 3-D view is at {view_url} (open it in a browser on this computer).")
         return "\n".join(lines)
     key = word.lower()
     topic = key if key in HELP else HELP_ALIASES.get(key)

@@ -1,10 +1,11 @@
 """Jog mode: ``free``/``joy`` with nothing queued hands the arm to the keyboard.
 
 The statement waits on the worker thread (:meth:`Jogger.wait`) while the person
-presses keys on the screen's thread; each key is one motion of the arm
-(:meth:`Jogger.step`), made while the worker waits, so the session is still.
-Enter is the memo's "stop arm" button (the statement carries on from where the
-arm is); Ctrl-C cancels (the arm goes back to where jog mode began).
+presses keys on the screen's thread.  Each key posts its motion to the waiting
+worker, which makes it: the arm (and Drake's Meshcat, which may be called only
+from the thread that made it) is used from the worker alone.  Enter is the memo's
+"stop arm" button (the statement carries on from where the arm is); Ctrl-C
+cancels (the arm goes back to where jog mode began).
 
 Two ways to jog (``j`` switches):
 
@@ -19,6 +20,7 @@ except :meth:`Jogger.add_bindings`.
 """
 from __future__ import annotations
 
+import queue
 import threading
 from dataclasses import dataclass, field
 from typing import Callable
@@ -47,6 +49,7 @@ class JogState:
     word: str                 # free | joy
     q_start: np.ndarray
     done: threading.Event = field(default_factory=threading.Event)
+    todo: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)   # motions for the worker
     cancelled: bool = False
     message: str = ""
     moves: int = 0
@@ -62,6 +65,11 @@ class CancellableArm:
     def __init__(self, arm, cancel: threading.Event):
         self._arm = arm
         self._cancel = cancel
+
+    @property
+    def inner(self):
+        """The arm itself, without the Ctrl-C check."""
+        return self._arm
 
     def __getattr__(self, name):
         attr = getattr(self._arm, name)
@@ -120,13 +128,21 @@ class Jogger:
         if self.loop is None or self.closing():
             raise PtrRuntimeError(f"{js.word}: the screen is closing")
         self.loop.call_soon_threadsafe(self._start, js)
-        js.done.wait()
+        while not js.done.is_set():
+            work = js.todo.get()
+            if work is not None and not js.done.is_set():
+                work()
         if js.cancelled:
             raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); the arm is back where it was")
 
     def _start(self, js: JogState) -> None:
         self.active = js
         self._refresh()
+
+    def _post(self, work) -> None:
+        """Hand a motion to the waiting worker (from the screen's thread)."""
+        if self.active is not None:
+            self.active.todo.put(work)
 
     # -- the keys (the screen's thread, while the worker waits) ---------------------
     def bigger(self) -> None:
@@ -158,37 +174,40 @@ class Jogger:
         kind, axis, sign = CARTESIAN_KEYS[key]
         if self.joint_mode:
             if kind == "move" and axis == 0:
-                self.joint_step(self.joint, sign)
+                joint, level = self.joint, self.level
+                self._post(lambda: self.joint_step(joint, sign, level))
             elif self.active is not None:
                 self.active.message = "joint mode: x/X move the joint; j goes back to x y z"
                 self._refresh()
             return
-        self.step(kind, axis, sign)
+        level, frame = self.level, self.frame
+        self._post(lambda: self.step(kind, axis, sign, level, frame))
 
-    def _axes(self, s, m) -> np.ndarray:
+    @staticmethod
+    def _axes(s, m, frame: str) -> np.ndarray:
         """The rotation whose columns are the jog frame's axes, in WORLD."""
-        if self.frame == "WORLD":
+        if frame == "WORLD":
             return np.eye(3)
-        if self.frame == "tool":
+        if frame == "tool":
             return s.world.abs_loc(m).R
         return s.world.abs_loc(s.cursor("R")).R
 
-    def step(self, kind: str, axis: int, sign: int) -> None:
-        """Move M: along, or turn it about, the jog frame's axis ``axis``."""
+    def step(self, kind: str, axis: int, sign: int, level: int, frame: str) -> None:
+        """Move M: along, or turn it about, the jog frame's axis ``axis`` (on the worker)."""
         j = self.active
         if j is None:
             return
         s = self.core.session
-        length, angle = JOG_STEPS[self.level]
-        j.message = ""
+        length, angle = JOG_STEPS[level]
+        note = ""
         s.sync_arm()
         m = s.cursor("M")
         try:
             rel = s.carried(m)
         except PtrError:
             m, rel = s.node_arm, Trans.identity()
-            j.message = "M: is not carried by the arm: jogging ARM"
-        axes = self._axes(s, m)
+            note = "M: is not carried by the arm: jogging ARM"
+        axes = self._axes(s, m, frame)
         abs_m = s.world.abs_loc(m)
         if kind == "move":
             e = np.zeros(3)
@@ -198,16 +217,16 @@ class Jogger:
             rot = (rot_x, rot_y, rot_z)[axis](sign * angle)
             target_m = Trans(axes @ rot @ axes.T @ abs_m.R, abs_m.p)
         target_arm = target_m * rel.inverse()
-        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm)))
+        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm)), note)
 
-    def joint_step(self, i: int, sign: int) -> None:
-        """Move joint ``i`` by one step (the angle step, or the length step if prismatic)."""
+    def joint_step(self, i: int, sign: int, level: int) -> None:
+        """Move joint ``i`` by one step: the angle step, or the length step if it is prismatic
+        (on the worker)."""
         j = self.active
         if j is None:
             return
         s = self.core.session
-        length, angle = JOG_STEPS[self.level]
-        j.message = ""
+        length, angle = JOG_STEPS[level]
         q = np.array(s.arm.q, dtype=float)
         if joint_kinds(s.arm)[i] == "prismatic":
             q[i] += sign * length * s.metres
@@ -215,12 +234,15 @@ class Jogger:
             q[i] += np.radians(sign * angle)
         self._motion(lambda: _move_joints(s.arm, q))
 
-    def _motion(self, fn) -> None:
+    def _motion(self, fn, note: str = "") -> None:
+        """Make one motion; the panel's message says how it went (kept until the next one
+        has gone, so that it does not flicker)."""
         j = self.active
         s = self.core.session
         try:
             fn()
             j.moves += 1
+            j.message = note
         except PtrError as e:
             j.message = e.message
         except Exception as e:
@@ -228,16 +250,20 @@ class Jogger:
                 raise
             j.message = f"{e} — the arm stays"
         s.sync_arm()
+        s.redraw_view()
         self._refresh()
 
     def stop(self) -> None:
-        """Enter: the memo's "stop arm" button."""
+        """Enter: the memo's "stop arm" button (after the motions already asked for)."""
         j = self.active
         if j is None:
             return
-        self.active = None
-        self._note(f"(stop arm: {j.moves} jog step{'s' if j.moves != 1 else ''})")
-        j.done.set()
+
+        def stop():
+            self.active = None
+            self._note(f"(stop arm: {j.moves} jog step{'s' if j.moves != 1 else ''})")
+            j.done.set()
+        self._post(stop)
 
     def cancel(self) -> None:
         """Ctrl-C: the arm goes back to where jog mode began; the statement fails."""
@@ -245,20 +271,27 @@ class Jogger:
         if j is None:
             return
         s = self.core.session
-        try:
-            _move_joints(s.arm, j.q_start)
-        except Exception as e:  # pragma: no cover - the start was a valid place
-            self._note(f"the arm could not go back: {e}")
-        s.sync_arm()
-        self.active = None
-        j.cancelled = True
-        j.done.set()
+
+        def cancel():
+            arm = getattr(s.arm, "inner", s.arm)      # not refused by the Ctrl-C that asked
+            try:
+                _move_joints(arm, j.q_start)
+            except Exception as e:  # pragma: no cover - the start was a valid place
+                self._note(f"the arm could not go back: {e}")
+            s.sync_arm()
+            s.redraw_view()
+            self.active = None
+            j.cancelled = True
+            j.done.set()
+        self._post(cancel)
 
     def abandon(self) -> None:
-        """The screen is closing: let the waiting statement fail."""
-        if self.active is not None:
-            self.active.cancelled = True
-            self.active.done.set()
+        """The screen is closing: let the waiting statement fail (the arm stays)."""
+        j = self.active
+        if j is not None:
+            j.cancelled = True
+            j.done.set()
+            j.todo.put(None)
 
     # -- the panel -------------------------------------------------------------------
     def panel(self, units: str, joints: str) -> list[tuple[str, str]]:
@@ -272,10 +305,9 @@ class Jogger:
         step = f"step {fmt_number(length)} {units} / {fmt_number(angle)}°"
         if self.joint_mode:
             labels = _joint_labels(s.arm)
-            head = (f" JOG ({j.word}) joint {self.joint + 1} ({labels[self.joint]})   {step}   "
-                    f"{steps}\n")
-            keys = (f" 1-{len(labels)} pick a joint   x/X move it −/+   j: x y z   +/- step   "
-                    "Enter: stop arm   Ctrl-C: cancel\n")
+            head = f" JOG ({j.word}) joint {self.joint + 1} ({labels[self.joint]})   {step}   {steps}\n"
+            keys = (f" 1-{len(labels)} pick a joint  x/X move it −/+  j x y z  +/- step  "
+                    "Enter: stop arm\n")
         else:
             try:
                 m = s.cursor("M").pname
@@ -283,9 +315,8 @@ class Jogger:
                          "tool": f"the tool's ({m})"}[self.frame]
             except PtrError:  # pragma: no cover
                 m, frame = "ARM", "WORLD's"
-            head = f" JOG ({j.word}): M: {m} along/about {frame} axes   {step}   {steps}\n"
-            keys = (" x/X y/Y z/Z move −/+   a/A b/B c/C turn −/+   +/- step   f frame   "
-                    "j joints   Enter: stop arm   Ctrl-C: cancel\n")
+            head = f" JOG ({j.word}) M: {m} in {frame} axes   {step}   {steps}\n"
+            keys = " x/X y/Y z/Z move  a/A b/B c/C turn  +/- step  f frame  j joints  Enter: stop arm\n"
         last = ("class:jog.error", f" {j.message}") if j.message else ("", f" joints {joints}")
         return [("", head), ("", keys), last]
 

@@ -1,7 +1,13 @@
-"""``ptr repl``: start a session, replay a journal, open a new one, choose the mode."""
+"""``ptr repl``: start a session, replay a journal, open a new one, choose the mode.
+
+On the full screen, statements run on one worker thread; the session is made,
+replayed and let go of on that same thread, because Drake's Meshcat (the 3-D
+view) may be called only from the thread that made it.
+"""
 from __future__ import annotations
 
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from pointing.lang.errors import PtrError
@@ -40,35 +46,61 @@ def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: P
     return session
 
 
+class _Start:
+    """What ``main`` works out before the session exists (from the options and a resumed journal)."""
+
+    def __init__(self, args, pipe: bool, err):
+        self.args, self.pipe, self.err = args, pipe, err
+        self.resume_text: str | None = None
+        self.header = J.Header()
+        # Where the session lives: the main thread for pipe mode, the worker for the screen.
+        self.worker = None if pipe else ThreadPoolExecutor(max_workers=1,
+                                                           thread_name_prefix="ptr-worker")
+
+    def on_worker(self, fn, *a, **kw):
+        """Call ``fn`` on the thread the session lives on, and wait for it."""
+        if self.worker is None:
+            return fn(*a, **kw)
+        return self.worker.submit(fn, *a, **kw).result()
+
+
 def main(args) -> int:
     """``ptr repl``: the full screen on a terminal, plain lines from a pipe."""
     pipe = not (sys.stdin.isatty() and sys.stdout.isatty())
     if pipe:
         _utf8(sys.stdin)
         _utf8(sys.stdout)
-    err = sys.stderr
-    resume_text = None
-    header = J.Header()
+    st = _Start(args, pipe, sys.stderr)
+    try:
+        return _start(st)
+    finally:
+        if st.worker is not None:
+            st.worker.shutdown(wait=True)
+
+
+def _start(st: _Start) -> int:
+    args, err = st.args, st.err
     if args.resume:
         try:
-            resume_text = Path(args.resume).read_text(encoding="utf-8")
+            st.resume_text = Path(args.resume).read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:
             print(f"ptr repl: cannot read the journal {args.resume}: "
                   f"{getattr(e, 'strerror', None) or e}", file=err)
             return 2
-        header = J.read_header(resume_text)
-    no_arm = bool(args.no_arm or header.no_arm)
-    scene = args.scene or header.scene
-    lib = list(args.lib or header.lib)
-    base_dir = Path.cwd()
-    if header.folder and Path(header.folder) != base_dir:
+        st.header = J.read_header(st.resume_text)
+    header = st.header
+    st.no_arm = bool(args.no_arm or header.no_arm)
+    st.scene = args.scene or header.scene
+    st.lib = list(args.lib or header.lib)
+    st.base_dir = Path.cwd()
+    if header.folder and Path(header.folder) != st.base_dir:
         print(f"ptr repl: note: the journal was written in {header.folder}; files it names are "
-              f"now looked for in {base_dir}", file=err)
-    if not pipe and not no_arm:
+              f"now looked for in {st.base_dir}", file=err)
+    if not st.pipe and not st.no_arm:
         print("starting the arm (Drake)…", flush=True)
     try:
-        session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
-                               view=bool(getattr(args, "view", False)))
+        session = st.on_worker(make_session, no_arm=st.no_arm, scene=st.scene, lib=st.lib,
+                               base_dir=st.base_dir, view=bool(getattr(args, "view", False)))
     except PtrError as e:
         print(e.render(), file=err)
         return 2
@@ -77,31 +109,40 @@ def main(args) -> int:
             print(f"ptr repl: cannot load the scene: {e}", file=err)
             return 2
         raise
-    core = ReplCore(session, base_dir=base_dir)
+    try:
+        return _run(st, session)
+    finally:
+        st.on_worker(session.close)   # the arm and the 3-D view are let go of where they were made
+
+
+def _run(st: _Start, session) -> int:
+    args, err = st.args, st.err
+    core = ReplCore(session, base_dir=st.base_dir)
 
     replay_errors = 0
     replay_msgs: list[str] = []
-    if resume_text is not None:
-        ran, replay_errors = core.replay(resume_text, str(args.resume),
-                                         lambda e: replay_msgs.append(e.render()))
+    if st.resume_text is not None:
+        ran, replay_errors = st.on_worker(core.replay, st.resume_text, str(args.resume),
+                                          lambda e: replay_msgs.append(e.render()))
         replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
                            f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
 
     # The journal.
-    own = J.Header(folder=str(base_dir), scene=str(Path(scene).resolve()) if scene else None,
-                   no_arm=no_arm, lib=[str(Path(d).resolve()) for d in lib])
+    own = J.Header(folder=str(st.base_dir),
+                   scene=str(Path(st.scene).resolve()) if st.scene else None,
+                   no_arm=st.no_arm, lib=[str(Path(d).resolve()) for d in st.lib])
     same = bool(args.journal and args.resume
                 and Path(args.journal).resolve() == Path(args.resume).resolve())
     try:
-        if args.resume and (same or not args.journal) and J.is_journal(resume_text):
+        if args.resume and (same or not args.journal) and J.is_journal(st.resume_text):
             journal = J.Journal.append_to(Path(args.resume))
         else:
             # A new journal; a resumed script that is not a journal is copied, not appended to.
             journal = J.Journal.create(Path(args.journal) if args.journal else J.new_journal_path(),
                                        own)
-            if resume_text is not None:
+            if st.resume_text is not None:
                 journal.comment(f"replayed from {args.resume}:")
-                journal.write([resume_text])
+                journal.write([st.resume_text])
     except FileExistsError:
         print(f"ptr repl: the journal {args.journal} already exists; carry it on with "
               f"--resume {args.journal}, or name another file", file=err)
@@ -114,13 +155,13 @@ def main(args) -> int:
     where = f"journal: {journal.path}" if journal else "journal: none"
 
     try:
-        if pipe:
+        if st.pipe:
             print(where, file=err, flush=True)
             for m in replay_msgs:
                 print(m, file=err, flush=True)
             return run_pipe(core, sys.stdin, sys.stdout, err, errors=replay_errors)
         from pointing.runtime.repl.screen import Screen  # prompt_toolkit only for the screen
-        screen = Screen(core, history=_history())
+        screen = Screen(core, history=_history(), executor=st.worker)
         screen.note(where)
         for m in replay_msgs:
             screen.note(m)

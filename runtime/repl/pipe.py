@@ -31,7 +31,7 @@ def run_pipe(core: ReplCore, stdin, stdout, stderr, errors: int = 0) -> int:
             if cmd is not None:
                 feeder.line_no += 1
                 if cmd[0] == "help":
-                    print(help_text(cmd[1], s.table), file=stdout, flush=True)
+                    print(help_text(cmd[1], s.table, view_url=s.view_url), file=stdout, flush=True)
                     continue
                 break
         errors += core.feed_line(feeder, line, report, rest_after_error=False)[1]

@@ -66,7 +66,9 @@ class Screen:
     jog mode, and the worker thread that runs statements."""
 
     def __init__(self, core: ReplCore, *, input=None, output=None, history=None,
-                 full_screen: bool = True):
+                 full_screen: bool = True, executor: ThreadPoolExecutor | None = None):
+        """``executor`` is the one worker thread that runs statements; give the one the
+        session was made on (Drake's Meshcat may be called only from that thread)."""
         from prompt_toolkit.application import Application
         from prompt_toolkit.buffer import Buffer
         from prompt_toolkit.data_structures import Point
@@ -99,7 +101,8 @@ class Screen:
         self._tree_drawn = self.view         # what the regions last drew
         self._log_drawn = 0
         self.loop: asyncio.AbstractEventLoop | None = None
-        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+        self._own_executor = executor is None
+        self.executor = executor or ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
         self.jogger = Jogger(core, refresh=self._refresh_from_worker, note=self.note,
                              cancel=self.cancel)
         self.jogger.closing = lambda: self.app.is_done
@@ -209,22 +212,42 @@ class Screen:
         where = " (the journal has them)" if path else ""
         return [("", f" Unsaved changes since the last save{where}. Leave anyway? y/n ")]
 
-    def _status_fragments(self):
+    def status_text(self, width: int | None = None) -> str:
+        """The status line, fitted to ``width`` columns (the terminal's; 80 if unknown):
+        what matters most is kept, the rest dropped, never wrapped."""
         v = self.view
-        bits = []
-        if self.core.journal is not None:
-            bits.append(f"journal {self.core.journal.path}")
-        else:
-            bits.append("no journal")
-        bits.append(f"units {v.units}")
+        if width is None:
+            try:
+                width = self.app.output.get_size().columns
+            except Exception:  # pragma: no cover - a dummy output
+                width = 80
+        width = max(width or 80, 20)
+        must = []
+        if self.jog is not None:
+            must.append("jog mode: Enter stops the arm, Ctrl-C cancels")
+        elif self.busy:
+            must.append("running…")
         if v.queued:
-            bits.append(f"{v.queued} hand action{'s' if v.queued != 1 else ''} queued")
+            must.append(f"{v.queued} hand action{'s' if v.queued != 1 else ''} queued")
         if v.dirty:
-            bits.append("unsaved changes")
-        if self.busy and self.jog is None:
-            bits.append("running…")
-        bits.append("help · Tab completes · Ctrl-D leaves")
-        return [("", " " + " | ".join(bits))]
+            must.append("unsaved")
+        must.append(v.units)
+        url = self.core.session.view_url
+        optional = []
+        if url:
+            optional.append("view " + url.replace("http://", ""))
+        journal = self.core.journal
+        optional.append(f"journal {journal.path.name}" if journal is not None else "no journal")
+        optional.append("help · Tab · Ctrl-D leaves")
+        bits = list(must)
+        for extra in optional:
+            if len(" " + " | ".join(bits + [extra])) <= width:
+                bits.append(extra)
+        line = " " + " | ".join(bits)
+        return line if len(line) <= width else line[: width - 1] + "…"
+
+    def _status_fragments(self):
+        return [("", self.status_text())]
 
     # -- output (any thread) ---------------------------------------------------
     def _add_log(self, style: str, text: str) -> None:
@@ -421,7 +444,7 @@ class Screen:
     def _repl_command(self, name: str, arg: str) -> bool:
         """Run help/quit/exit; True if the interpreter is leaving."""
         if name == "help":
-            self._out(help_text(arg, self.core.session.table))
+            self._out(help_text(arg, self.core.session.table, view_url=self.core.session.view_url))
             return False
         return self._request_quit()
 
@@ -476,7 +499,8 @@ class Screen:
             result = await self.app.run_async()
         finally:
             self.jogger.abandon()
-            self.executor.shutdown(wait=True)
+            if self._own_executor:
+                self.executor.shutdown(wait=True)
         return result if isinstance(result, int) else 0
 
     def run(self) -> int:

@@ -1,0 +1,137 @@
+"""The 3-D view (``--view``): Drake's Meshcat, on the loopback interface only.
+
+The workcell (the arm, the parts of the scene) is drawn by Drake's
+``MeshcatVisualizer``, which the arm redraws when it moves.  :class:`TreeView` adds
+what is being built, redrawn after every statement:
+
+* each node of the world tree as a triad (x red, y green, z blue) at its absolute
+  location, under ``/pointing/tree/``, named by its path from WORLD
+  (``/pointing/tree/WORLD.BRACKET.BORE``; a brother whose name is taken gets ``#2``, ``#3``:
+  ``WORLD.BRACKET#2.BORE``);
+* the pointer's tip as the model believes it (abs(POINTER)), ``/pointing/tip``;
+* N: and D: highlighted, ``/pointing/cursor/N`` (yellow) and ``/pointing/cursor/D`` (cyan).
+
+Meshcat must be called only from the thread that made it: the session that owns
+the view is made, and runs every statement, on one thread (the REPL's worker).
+A failure while drawing turns the view off with a warning; it never stops a
+statement or the screen.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+HOST = "127.0.0.1"          # never every interface: the view is for this computer only
+ROOT = "/pointing"
+TREE = ROOT + "/tree"
+TIP = ROOT + "/tip"
+CURSORS = {"N": (1.0, 0.85, 0.0, 0.55), "D": (0.0, 0.8, 1.0, 0.55)}
+TRIAD_LENGTH = 0.04          # metres
+TRIAD_RADIUS = 0.0015
+AXIS_COLOURS = ((0.9, 0.1, 0.1, 1.0), (0.1, 0.8, 0.1, 1.0), (0.1, 0.3, 1.0, 1.0))
+
+
+def open_meshcat():
+    """A Meshcat server listening on 127.0.0.1 only (port 7000 or the next free one)."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+    params = MeshcatParams()
+    params.host = HOST
+    return Meshcat(params)
+
+
+def _rigid(matrix: np.ndarray):
+    from pydrake.math import RigidTransform
+    return RigidTransform(np.asarray(matrix, dtype=float))
+
+
+class TreeView:
+    """Draws the world tree of a session in a Meshcat (see the module's docstring).
+
+    Only what changed is sent: a node's triad is made once, then moved; nodes that
+    are gone are deleted."""
+
+    def __init__(self, meshcat):
+        self.meshcat = meshcat
+        self.enabled = True
+        self._shown: dict[str, bytes] = {}      # path → the transform last sent
+        self._made: set[str] = set()
+
+    # -- the scene objects --------------------------------------------------------
+    def _make_triad(self, path: str) -> None:
+        from pydrake.geometry import Cylinder, Rgba
+        from pydrake.math import RigidTransform, RotationMatrix
+        mc = self.meshcat
+        half = TRIAD_LENGTH / 2
+        turns = (RotationMatrix.MakeYRotation(np.pi / 2), RotationMatrix.MakeXRotation(-np.pi / 2),
+                 RotationMatrix())
+        for i, axis in enumerate("xyz"):
+            offset = np.zeros(3)
+            offset[i] = half
+            mc.SetObject(f"{path}/{axis}", Cylinder(TRIAD_RADIUS, TRIAD_LENGTH),
+                         Rgba(*AXIS_COLOURS[i]))
+            mc.SetTransform(f"{path}/{axis}", RigidTransform(turns[i], offset))
+
+    def _make_sphere(self, path: str, radius: float, rgba) -> None:
+        from pydrake.geometry import Rgba, Sphere
+        self.meshcat.SetObject(path, Sphere(radius), Rgba(*rgba))
+
+    def _place(self, path: str, matrix: np.ndarray) -> None:
+        key = np.asarray(matrix, dtype=float).tobytes()
+        if self._shown.get(path) != key:
+            self.meshcat.SetTransform(path, _rigid(matrix))
+            self._shown[path] = key
+
+    # -- drawing ------------------------------------------------------------------
+    def paths(self, session) -> dict[str, object]:
+        """Meshcat path → node, for every node of the tree: the node's path from WORLD, each
+        brother of a name already taken numbered (``WORLD.BRACKET#2.BORE``)."""
+        w = session.world
+        out: dict[str, object] = {}
+        name_of: dict[int, str] = {}
+        for node, _ in w.walk(w.root):
+            base = node.pname if node.dad is None else f"{name_of[node.dad.id]}.{node.pname}"
+            name, k = base, 1
+            while TREE + "/" + name in out:
+                k += 1
+                name = f"{base}#{k}"
+            name_of[node.id] = name
+            out[TREE + "/" + name] = node
+        return out
+
+    def update(self, session) -> None:
+        """Redraw the tree, the tip and the cursors (after a statement, after a jog step)."""
+        if not self.enabled:
+            return
+        try:
+            self._update(session)
+        except Exception as e:  # a view must never break the session
+            self.enabled = False
+            from pointing.lang.errors import PtrError
+            session.warn(PtrError(f"the 3-D view stopped drawing the tree: {type(e).__name__}: {e}",
+                                  severity="warning"))
+
+    def _update(self, session) -> None:
+        w = session.world
+        metres = session.metres
+        where = {}
+        paths = self.paths(session)
+        for path, node in paths.items():
+            if path not in self._made:
+                self._make_triad(path)
+                self._made.add(path)
+            m = w.abs_loc(node).scaled(metres).matrix()
+            where[node.id] = m
+            self._place(path, m)
+        for path in sorted(p for p in self._made if p.startswith(TREE + "/") and p not in paths):
+            self.meshcat.Delete(path)
+            self._made.discard(path)
+            self._shown.pop(path, None)
+        if TIP not in self._made:
+            self._make_sphere(TIP, 0.005, (1.0, 0.2, 0.2, 1.0))
+            self._made.add(TIP)
+        self._place(TIP, where[session.node_pointer.id])
+        for c, rgba in CURSORS.items():
+            path = f"{ROOT}/cursor/{c}"
+            if path not in self._made:
+                self._make_sphere(path, 0.012, rgba)
+                self._made.add(path)
+            self._place(path, where[session.cursor(c).id])
