@@ -235,3 +235,53 @@ def test_ctrl_c_clears_the_line_and_help_lists_commands():
     assert "* new half typed ^C" in log
     assert "Commands (help WORD" in log and "edit LHS" in log
     assert "edit a: pops A: into the line" in log
+
+
+def test_sigint_from_outside_is_ctrl_c():
+    import os
+    import signal
+    core = no_arm_core()
+    out = {}
+
+    async def script(d):
+        await d.keys("new half typed")
+        os.kill(os.getpid(), signal.SIGINT)          # kill -INT, as from another program
+        await d.until(lambda: d.s.buffer.text == "")
+        await d.line("a:←1")
+        out["log"] = d.s.log_text()
+        out["running"] = d.s.app.is_running
+
+    drive(core, script)
+    assert "* new half typed ^C" in out["log"]
+    assert out["running"] and core.session.stacks["A"][-1].typeout() == "1"
+
+
+def test_a_failure_while_drawing_never_stops_the_screen(monkeypatch):
+    from pointing.runtime import display
+    core = no_arm_core()
+    real = display.arithmetic_region
+    broken = {"on": False}
+
+    def region(session):
+        if broken["on"]:
+            raise OverflowError("cannot convert float infinity to integer")
+        return real(session)
+
+    monkeypatch.setattr(display, "arithmetic_region", region)
+    out = {}
+
+    async def script(d):
+        broken["on"] = True
+        await d.line("a:←1")
+        out["broken"] = d.s.arith_text()
+        broken["on"] = False
+        await d.lines(["a:←2", "new part"])
+        out["arith"] = d.s.arith_text()
+        out["tree"] = d.s.tree_text()
+        out["log"] = d.s.log_text()
+
+    drive(core, script)
+    assert out["broken"] == ["(the stacks cannot be drawn: OverflowError: cannot convert float "
+                             "infinity to integer)"]
+    assert not any("internal error" in line for line in out["log"])
+    assert out["arith"][0].endswith("1: 2") and any("PART" in line for line in out["tree"])

@@ -510,14 +510,17 @@ class ReplCore:
 
     # -- the regions -----------------------------------------------------------
     def view(self) -> View:
+        """What the screen draws, now.  It never raises: a region that cannot be drawn (a
+        bug, or a value that cannot be typed out) says so in its place, and the screen
+        keeps refreshing."""
         from pointing.runtime.display import arithmetic_region, tree_lines
         s = self.session
         rows = []
         n_line = 0
         try:
             lines = tree_lines(s)
-        except PtrError:  # pragma: no cover - T: always points somewhere
-            lines = []
+        except Exception as e:
+            lines = [("", _cannot_draw("the tree", e))]
         for i, (lab, text) in enumerate(lines):
             m = _TREE_TEXT.match(text)
             indent, mark, name, rest = m.groups() if m else ("", "", text, "")
@@ -525,6 +528,16 @@ class ReplCore:
             if is_n:
                 n_line = i
             rows.append((lab, indent, mark, name, rest, is_n))
+        try:
+            arith = tuple(arithmetic_region(s))
+        except Exception as e:
+            arith = (_cannot_draw("the stacks", e),)
+        try:
+            return self._view(s, tuple(rows), n_line, arith)
+        except Exception as e:  # pragma: no cover - names, units and joints are plain data
+            return View(tuple(rows), n_line, arith + (_cannot_draw("the status", e),))
+
+    def _view(self, s, rows: tuple, n_line: int, arith: tuple) -> View:
         names = set()
         w = s.world
         for node, _ in w.walk(w.root):
@@ -534,11 +547,32 @@ class ReplCore:
         joints = ""
         if s.has_arm:
             q = s.arm.q
-            u = s.joints_user(q)
-            joints = (f"θ1 {u[0]:.2f}  θ2 {u[1]:.2f}  d3 {u[2]:.3f}  θ4 {u[3]:.2f}  "
-                      f"θ5 {u[4]:.2f}  θ6 {u[5]:.2f}")
-        return View(tuple(rows), n_line, tuple(arithmetic_region(s)), s.units, s.dirty,
-                    len(s.queue), tuple(sorted(names)),
+            kinds = joint_kinds(s.arm)
+            joints = "  ".join(
+                f"{lab} {float(v) / s.metres:.3f}" if kind == "prismatic" else
+                f"{lab} {math.degrees(float(v)):.2f}"
+                for lab, kind, v in zip(joint_labels(s.arm), kinds, q))
+        return View(rows, n_line, arith, s.units, s.dirty, len(s.queue), tuple(sorted(names)),
                     tuple(n.lower() for n in s.table.names()), joints)
 
 
+def _cannot_draw(what: str, e: Exception) -> str:
+    return f"({what} cannot be drawn: {type(e).__name__}: {str(e)[:200]})"
+
+
+def joint_kinds(arm) -> tuple[str, ...]:
+    """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
+    kinds = getattr(arm, "joint_kinds", None)
+    if kinds:
+        return tuple(kinds)
+    n = len(arm.q)
+    return tuple("prismatic" if i == 2 and n == 6 else "revolute" for i in range(n))
+
+
+def joint_labels(arm) -> list[str]:
+    """θ1 θ2 d3 θ4 θ5 θ6 for the Stanford arm; θ1 … θN (dN if prismatic) for another."""
+    n = len(arm.q)
+    kinds = joint_kinds(arm)
+    if n == 6 and kinds[2] == "prismatic":
+        return ["θ1", "θ2", "d3", "θ4", "θ5", "θ6"]
+    return [("d" if k == "prismatic" else "θ") + str(i + 1) for i, k in enumerate(kinds)]

@@ -29,6 +29,7 @@ import numpy as np
 
 from pointing.lang.errors import PtrError, PtrRuntimeError
 from pointing.lang.values import Trans, fmt_number, rot_x, rot_y, rot_z
+from pointing.runtime.repl.core import joint_kinds, joint_labels
 
 # Jog steps: (length in the session's units, angle in degrees); + and - walk the ladder.
 JOG_STEPS = ((0.001, 0.01), (0.01, 0.1), (0.1, 1.0), (0.5, 2.0), (1.0, 5.0), (2.0, 10.0),
@@ -80,15 +81,6 @@ class CancellableArm:
                 return attr(*args, **kw)
             return checked
         return attr
-
-
-def joint_kinds(arm) -> tuple[str, ...]:
-    """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
-    kinds = getattr(arm, "joint_kinds", None)
-    if kinds:
-        return tuple(kinds)
-    n = len(arm.q)
-    return tuple("prismatic" if i == 2 and n == 6 else "revolute" for i in range(n))
 
 
 def _move_joints(arm, q) -> None:
@@ -304,7 +296,7 @@ class Jogger:
         steps = f"{j.moves} step{'s' if j.moves != 1 else ''}"
         step = f"step {fmt_number(length)} {units} / {fmt_number(angle)}°"
         if self.joint_mode:
-            labels = _joint_labels(s.arm)
+            labels = joint_labels(s.arm)
             head = f" JOG ({j.word}) joint {self.joint + 1} ({labels[self.joint]})   {step}   {steps}\n"
             keys = (f" 1-{len(labels)} pick a joint  x/X move it −/+  j x y z  +/- step  "
                     "Enter: stop arm\n")
@@ -338,10 +330,3 @@ class Jogger:
         kb.add("enter", filter=jogging)(lambda event: self.stop())
         kb.add(Keys.Any, filter=jogging)(lambda event: None)
 
-
-def _joint_labels(arm) -> list[str]:
-    n = len(arm.q)
-    kinds = joint_kinds(arm)
-    if n == 6 and kinds[2] == "prismatic":
-        return ["θ1", "θ2", "d3", "θ4", "θ5", "θ6"]
-    return [("d" if k == "prismatic" else "θ") + str(i + 1) for i, k in enumerate(kinds)]

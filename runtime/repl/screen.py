@@ -304,6 +304,7 @@ class Screen:
             self.buffer.complete_previous()
 
         @kb.add("c-c")
+        @kb.add(Keys.SIGINT)            # kill -INT from outside: the same as Ctrl-C
         def _(event):
             self._interrupt()
 
