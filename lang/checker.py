@@ -32,9 +32,8 @@ from pathlib import Path
 from typing import Sequence
 
 from . import ast as A
-from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrSyntaxError, PtrTypeError
+from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
 from .macros import Expander, MacroTable, builtin_table
-from .parser import parse
 from .registers import START, resolve
 from .ast import SYSTEM_NAMES
 from .typetable import BINARY, CONSTRUCT, UNARY
@@ -208,8 +207,15 @@ class _Checker:
         pops: list = []
         if reg in A.CURSORS:
             if reg == "K":
+                if type(src) is A.Register and src.reg == "K" and not src.pop:
+                    if self.state.depth["K"] == 0:  # k:←k: pushes K:'s top again
+                        raise _Fail("K: is empty: nothing has been killed")
+                    self._push_cursor("K")
+                    self.state.defaults = defaults
+                    return
                 raise _Fail("K: is set by kill, not by assignment",
-                            hint="k:↑ restores the structure killed last")
+                            hint="k:↑ restores the structure killed last; k:←k: pushes it "
+                                 "again; purge empties K:")
             t = type(src)
             if t is A.Name:
                 pass
@@ -347,6 +353,9 @@ class _Checker:
             self._system(st.spec, "killed")
         self._push_cursor("K")
 
+    def _purge(self, st: A.Purge) -> None:
+        self.state.depth["K"] = 0
+
     def _copy(self, st: A.Copy) -> None:
         if st.spec is not None:
             self._node(st.spec)
@@ -426,7 +435,7 @@ class _Checker:
 
     HANDLERS = {
         A.Assign: _assign, A.Pop: _pop, A.Exchange: _exchange, A.Navigate: _navigate,
-        A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy,
+        A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
         A.Print: _print, A.Show: _show, A.MacroCall: _leftover, A.MacroDef: _leftover,
@@ -479,12 +488,13 @@ def check_program(program: A.Program, *, base_dir: Path | None = None,
 def check_text(text: str, name: str = "<input>", *, base_dir: Path | None = None,
                search_path: Sequence[Path] = (), table: MacroTable | None = None,
                interactive: bool = False) -> list[PtrError]:
-    """Parse and check a text; a syntax error is the one problem reported."""
-    try:
-        program = parse(text, name)
-    except PtrSyntaxError as e:
-        return [e]
+    """Parse (with recovery: :mod:`pointing.lang.recover`) and check a text: every
+    syntax error, in the order of the text, then what the check finds in the
+    statements that parsed."""
+    from .recover import parse_all
+    recovered = parse_all(text, name)
     if base_dir is None and name and not (name.startswith("<") or name == "-"):
         base_dir = Path(name).parent
-    return check_program(program, base_dir=base_dir, search_path=search_path, table=table,
-                         interactive=interactive)
+    return list(recovered.errors) + check_program(
+        recovered.program, base_dir=base_dir, search_path=search_path, table=table,
+        interactive=interactive)

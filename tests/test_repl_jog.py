@@ -48,7 +48,7 @@ def test_jog_moves_the_arm_and_journals_hand_joints(workcell, tmp_path):
     assert out["turned"] < 1e-6
     assert "step 0.5 inches" in out["panel"] and "Enter: stop arm" in out["panel"]
     before, during = out["tree while jogging"]
-    assert any(l.startswith("M:") and "*POINTER" in l for l in during)
+    assert any(l.startswith("M:") and "+POINTER" in l for l in during)
     arm_line = next(i for i, l in enumerate(before) if "+ARM" in l)
     assert before[arm_line] != during[arm_line]          # the region follows the arm
     text = path.read_text()

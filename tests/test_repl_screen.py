@@ -31,7 +31,7 @@ def test_build_subpart_hierarchy_regions():
     ]
     tree = seen["tree"]
     names = [l[13:].split(" at ")[0] for l in tree]
-    assert names == ["WORLD", "  *FIDUCIAL", "  +ARM", "    *POINTER", "  +BRACKET", "    *BORE",
+    assert names == ["WORLD", "  *FIDUCIAL", "  +ARM", "    +POINTER", "  +BRACKET", "    *BORE",
                      "    *HANDLE", "  +BEAM", "    *BORE", "  +BOLT", "    *GRASP"]
     labels = {l[13:].split(" at ")[0].strip(): l[:13].strip() for l in tree}
     assert labels["+BOLT"] == "D:"
