@@ -562,11 +562,7 @@ def _cannot_draw(what: str, e: Exception) -> str:
 
 def joint_kinds(arm) -> tuple[str, ...]:
     """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
-    kinds = getattr(arm, "joint_kinds", None)
-    if kinds:
-        return tuple(kinds)
-    n = len(arm.q)
-    return tuple("prismatic" if i == 2 and n == 6 else "revolute" for i in range(n))
+    return tuple(arm.joint_kinds)
 
 
 def joint_labels(arm) -> list[str]:

@@ -61,7 +61,7 @@ class CancellableArm:
 
     Every motion method checks the cancel flag first; everything else passes through."""
 
-    MOTIONS = ("move_to_pose", "move_to_q", "move_to_joints", "person_moves_to", "execute")
+    MOTIONS = ("move_to_pose", "move_to_joints", "person_moves_to", "execute")
 
     def __init__(self, arm, cancel: threading.Event):
         self._arm = arm
@@ -83,12 +83,9 @@ class CancellableArm:
         return attr
 
 
-def _move_joints(arm, q) -> None:
-    """A joint motion, by whichever name this arm gives it."""
-    if hasattr(arm, "move_to_joints"):
-        arm.move_to_joints(q)
-    else:
-        arm.move_to_q(q)
+def _move_joints(session, q, arm=None) -> None:
+    """A computer-made joint motion (confirmed by the session's callback on a live arm)."""
+    (arm or session.arm).move_to_joints(q, confirm=session.confirm)
 
 
 class Jogger:
@@ -209,7 +206,8 @@ class Jogger:
             rot = (rot_x, rot_y, rot_z)[axis](sign * angle)
             target_m = Trans(axes @ rot @ axes.T @ abs_m.R, abs_m.p)
         target_arm = target_m * rel.inverse()
-        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm)), note)
+        self._motion(lambda: s.arm.move_to_pose(s._to_matrix(target_arm), confirm=s.confirm),
+                     note)
 
     def joint_step(self, i: int, sign: int, level: int) -> None:
         """Move joint ``i`` by one step: the angle step, or the length step if it is prismatic
@@ -224,7 +222,7 @@ class Jogger:
             q[i] += sign * length * s.metres
         else:
             q[i] += np.radians(sign * angle)
-        self._motion(lambda: _move_joints(s.arm, q))
+        self._motion(lambda: _move_joints(s, q))
 
     def _motion(self, fn, note: str = "") -> None:
         """Make one motion; the panel's message says how it went (kept until the next one
@@ -267,7 +265,7 @@ class Jogger:
         def cancel():
             arm = getattr(s.arm, "inner", s.arm)      # not refused by the Ctrl-C that asked
             try:
-                _move_joints(arm, j.q_start)
+                _move_joints(s, j.q_start, arm)
             except Exception as e:  # pragma: no cover - the start was a valid place
                 self._note(f"the arm could not go back: {e}")
             s.sync_arm()
