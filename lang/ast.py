@@ -238,6 +238,19 @@ class Al:
     via: tuple = _via()
 
 
+# The export formats (lang/exports), in the order the docs list them.
+EXPORT_FORMATS = ("sdf", "urdf", "directives", "tf")
+
+
+@dataclass(frozen=True, slots=True)
+class Export:
+    """``export FORMAT [file]`` (an extension): the structure at N: in another format."""
+    format: Union[str, Param]  # one of EXPORT_FORMATS, or a macro parameter
+    path: str | None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
 @dataclass(frozen=True, slots=True)
 class Use:
     path: str
@@ -268,12 +281,17 @@ class Show:
 
 
 UNITS = ("inches", "cm", "mm", "m")
+#: ``set speed``: the default fraction of the arm's maximum joint speed (slow, for a live robot),
+#: and the message for a fraction outside (0, 1].
+SPEED_DEFAULT = 0.1
+SPEED_RANGE = "set speed takes a fraction of the arm's maximum speed, more than 0 and at most 1"
 
 
 @dataclass(frozen=True, slots=True)
 class Set:
-    """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``."""
-    setting: str  # 'units' | 'noise' | 'seed'
+    """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``, ``set speed FRACTION``
+    (an extension: the speed of computer-made motions, a fraction of the arm's maximum)."""
+    setting: str  # 'units' | 'noise' | 'seed' | 'speed'
     value: Union[str, Number, Param]
     pos: Pos = _pos()
     via: tuple = _via()
@@ -333,7 +351,7 @@ class MacroDef:
 
 
 Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
-                  Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                  Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
                   HandJoints, HandBend, Scene, MacroCall, MacroDef]
 
 
@@ -352,7 +370,7 @@ class Program:
 
 
 STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
-                   Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
+                   Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
                    HandJoints, HandBend, Scene, MacroCall, MacroDef)
 
 MOTION_OPS = ("amove", "dmove")

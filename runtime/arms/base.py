@@ -248,6 +248,12 @@ class Manipulator(abc.ABC):
         """Lengths in messages are written in this unit from now on (``inches``, 0.0254)."""
         self._unit_name, self._unit_metres = name, float(metres)
 
+    def set_speed(self, fraction: float) -> None:
+        """Computer-made motions from now on move at this fraction (0 < fraction ≤ 1) of the
+        arm's maximum joint speed (``set speed``).  A simulated arm moves at once and only keeps
+        it; a live arm moves that slowly."""
+        self.speed = float(fraction)
+
     def length_text(self, metres: float, digits: int = 4) -> str:
         """A length in the session's unit, for messages: ``"2.5 inches"``."""
         name, m = getattr(self, "_unit_name", "m"), getattr(self, "_unit_metres", 1.0)

@@ -57,7 +57,7 @@ def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]
                 return
             if first == "set":
                 if len(toks) == 1:
-                    yield from offer(("units", "noise", "seed"), "setting")
+                    yield from offer(("units", "noise", "seed", "speed"), "setting")
                 elif len(toks) == 2 and toks[1][1].lower() == "units":
                     yield from offer(("inches", "cm", "mm", "m"), "unit")
                 return

@@ -17,9 +17,10 @@ from pointing.runtime.repl.pipe import run_pipe
 
 def _utf8(stream):
     enc = (getattr(stream, "encoding", None) or "").lower().replace("-", "")
-    if enc != "utf8" and hasattr(stream, "reconfigure"):
-        try:
-            stream.reconfigure(encoding="utf-8", errors="replace")
+    errors = getattr(stream, "errors", None)
+    if (enc != "utf8" or errors != "surrogateescape") and hasattr(stream, "reconfigure"):
+        try:  # bytes that are not UTF-8 pass through as they came (and are journalled so)
+            stream.reconfigure(encoding="utf-8", errors="surrogateescape")
         except (ValueError, OSError):  # pragma: no cover
             pass
 
@@ -53,6 +54,7 @@ class _Start:
         self.args, self.pipe, self.err = args, pipe, err
         self.resume_text: str | None = None
         self.header = J.Header()
+        self.torn = ""                      # a journal's torn tail (it never ran)
         # Where the session lives: the main thread for pipe mode, the worker for the screen.
         self.worker = None if pipe else ThreadPoolExecutor(max_workers=1,
                                                            thread_name_prefix="ptr-worker")
@@ -82,12 +84,13 @@ def _start(st: _Start) -> int:
     args, err = st.args, st.err
     if args.resume:
         try:
-            st.resume_text = Path(args.resume).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            print(f"ptr repl: cannot read the journal {args.resume}: "
-                  f"{getattr(e, 'strerror', None) or e}", file=err)
+            st.resume_text = J.read_journal(args.resume)
+        except J.fileio.FileProblem as e:
+            print(f"ptr repl: cannot read the journal {args.resume}: {e.reason}", file=err)
             return 2
         st.header = J.read_header(st.resume_text)
+        if J.is_journal(st.resume_text):  # a torn tail never ran: neither replay nor absorb it
+            st.resume_text, st.torn = J.split_torn(st.resume_text)
     header = st.header
     st.no_arm = bool(args.no_arm or header.no_arm)
     st.scene = args.scene or header.scene
@@ -126,6 +129,10 @@ def _run(st: _Start, session) -> int:
                                           lambda e: replay_msgs.append(e.render()))
         replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
                            f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
+        if st.torn:
+            n = st.torn.count("\n") + (not st.torn.endswith("\n"))
+            replay_msgs.append(f"the journal's last {n} line{'s' if n != 1 else ''} were cut off "
+                               "(torn) and did not run; they are kept in it as comments")
 
     # The journal.
     own = J.Header(folder=str(st.base_dir),
@@ -135,14 +142,14 @@ def _run(st: _Start, session) -> int:
                 and Path(args.journal).resolve() == Path(args.resume).resolve())
     try:
         if args.resume and (same or not args.journal) and J.is_journal(st.resume_text):
-            journal = J.Journal.append_to(Path(args.resume))
+            journal = J.Journal.append_to(Path(args.resume), torn=st.torn)
         else:
             # A new journal; a resumed script that is not a journal is copied, not appended to.
             journal = J.Journal.create(Path(args.journal) if args.journal else J.new_journal_path(),
                                        own)
             if st.resume_text is not None:
                 journal.comment(f"replayed from {args.resume}:")
-                journal.write([st.resume_text])
+                journal.write([st.resume_text + J.quarantine(st.torn)])
     except FileExistsError:
         print(f"ptr repl: the journal {args.journal} already exists; carry it on with "
               f"--resume {args.journal}, or name another file", file=err)
