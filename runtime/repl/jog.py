@@ -122,6 +122,9 @@ class Jogger:
             if work is not None and not js.done.is_set():
                 work()
         if js.cancelled:
+            if not session.arm.simulated_operator:
+                raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); ARM is where the "
+                                      "person left the robot")
             raise PtrRuntimeError(f"{js.word} was cancelled (Ctrl-C); the arm is back where it was")
 
     def _start(self, js: JogState) -> None:
@@ -229,6 +232,11 @@ class Jogger:
         has gone, so that it does not flicker)."""
         j = self.active
         s = self.core.session
+        if not s.arm.simulated_operator:   # a live robot: no computer-made jogging
+            j.message = ("a live robot: guide it by hand (the guiding buttons at the flange), "
+                         "then Enter")
+            self._refresh()
+            return
         try:
             fn()
             j.moves += 1
@@ -263,11 +271,12 @@ class Jogger:
         s = self.core.session
 
         def cancel():
-            arm = getattr(s.arm, "inner", s.arm)      # not refused by the Ctrl-C that asked
-            try:
-                _move_joints(s, j.q_start, arm)
-            except Exception as e:  # pragma: no cover - the start was a valid place
-                self._note(f"the arm could not go back: {e}")
+            if s.arm.simulated_operator:  # a live robot stays where the person left it
+                arm = getattr(s.arm, "inner", s.arm)      # not refused by the Ctrl-C that asked
+                try:
+                    _move_joints(s, j.q_start, arm)
+                except Exception as e:  # pragma: no cover - the start was a valid place
+                    self._note(f"the arm could not go back: {e}")
             s.sync_arm()
             s.redraw_view()
             self.active = None
