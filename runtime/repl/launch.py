@@ -15,6 +15,7 @@ from pointing.runtime import journal as J
 from pointing.runtime.repl.core import ReplCore
 from pointing.runtime.repl.pipe import run_pipe
 
+
 def _utf8(stream):
     enc = (getattr(stream, "encoding", None) or "").lower().replace("-", "")
     errors = getattr(stream, "errors", None)
@@ -37,33 +38,14 @@ def _history():
 
 
 def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path,
-                 view: bool = False):
+                 view: bool = False, arm_spec=None):
     from pointing.runtime.session import Session
-    session = Session(arm=None if no_arm else "default", scene=scene,
+    session = Session(arm=None if no_arm else "default", scene=scene, arm_spec=arm_spec,
                       search_path=[Path(d) for d in lib], base_dir=base_dir,
                       view=view and not no_arm)
     if session.view_url:
         print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
     return session
-
-
-class _Start:
-    """What ``main`` works out before the session exists (from the options and a resumed journal)."""
-
-    def __init__(self, args, pipe: bool, err):
-        self.args, self.pipe, self.err = args, pipe, err
-        self.resume_text: str | None = None
-        self.header = J.Header()
-        self.torn = ""                      # a journal's torn tail (it never ran)
-        # Where the session lives: the main thread for pipe mode, the worker for the screen.
-        self.worker = None if pipe else ThreadPoolExecutor(max_workers=1,
-                                                           thread_name_prefix="ptr-worker")
-
-    def on_worker(self, fn, *a, **kw):
-        """Call ``fn`` on the thread the session lives on, and wait for it."""
-        if self.worker is None:
-            return fn(*a, **kw)
-        return self.worker.submit(fn, *a, **kw).result()
 
 
 def main(args) -> int:
@@ -72,38 +54,57 @@ def main(args) -> int:
     if pipe:
         _utf8(sys.stdin)
         _utf8(sys.stdout)
-    st = _Start(args, pipe, sys.stderr)
+    # Where the session lives: the main thread for pipe mode, one worker for the screen.
+    worker = None if pipe else ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+
+    def on_worker(fn, *a, **kw):
+        """Call ``fn`` on the thread the session lives on, and wait for it."""
+        return fn(*a, **kw) if worker is None else worker.submit(fn, *a, **kw).result()
+
+    made: dict = {}
     try:
-        return _start(st)
+        return _main(args, pipe, worker, on_worker, made)
     finally:
-        if st.worker is not None:
-            st.worker.shutdown(wait=True)
+        if "session" in made:
+            on_worker(made["session"].close)   # the arm and the view go where they were made
+        if worker is not None:
+            worker.shutdown(wait=True)
 
 
-def _start(st: _Start) -> int:
-    args, err = st.args, st.err
+def _main(args, pipe: bool, worker, on_worker, made: dict) -> int:
+    err = sys.stderr
+    resume_text = None
+    header = J.Header()
+    torn = ""
     if args.resume:
         try:
-            st.resume_text = J.read_journal(args.resume)
+            resume_text = J.read_journal(args.resume)
         except J.fileio.FileProblem as e:
             print(f"ptr repl: cannot read the journal {args.resume}: {e.reason}", file=err)
             return 2
-        st.header = J.read_header(st.resume_text)
-        if J.is_journal(st.resume_text):  # a torn tail never ran: neither replay nor absorb it
-            st.resume_text, st.torn = J.split_torn(st.resume_text)
-    header = st.header
-    st.no_arm = bool(args.no_arm or header.no_arm)
-    st.scene = args.scene or header.scene
-    st.lib = list(args.lib or header.lib)
-    st.base_dir = Path.cwd()
-    if header.folder and Path(header.folder) != st.base_dir:
+        header = J.read_header(resume_text)
+        if J.is_journal(resume_text):  # a torn tail never ran: neither replay nor absorb it
+            resume_text, torn = J.split_torn(resume_text)
+    no_arm = bool(args.no_arm or header.no_arm)
+    scene = args.scene or header.scene
+    lib = list(args.lib or header.lib)
+    base_dir = Path.cwd()
+    if header.folder and Path(header.folder) != base_dir:
         print(f"ptr repl: note: the journal was written in {header.folder}; files it names are "
-              f"now looked for in {st.base_dir}", file=err)
-    if not st.pipe and not st.no_arm:
+              f"now looked for in {base_dir}", file=err)
+    if not pipe and not no_arm:
         print("starting the arm (Drake)…", flush=True)
+    from pointing.runtime.cli import arm_spec
+    arm_words = {k: getattr(args, k, None) for k in J.ARM_OPTIONS}
+    if not any(arm_words.values()):
+        arm_words = dict(header.arm)
+    if arm_words.get("arm") and Path(arm_words["arm"]).expanduser().is_file():
+        arm_words["arm"] = str(Path(arm_words["arm"]).expanduser().resolve())
     try:
-        session = st.on_worker(make_session, no_arm=st.no_arm, scene=st.scene, lib=st.lib,
-                               base_dir=st.base_dir, view=bool(getattr(args, "view", False)))
+        session = made["session"] = on_worker(
+            make_session, no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
+            view=bool(getattr(args, "view", False)),
+            arm_spec=None if no_arm else arm_spec(args, header))
     except PtrError as e:
         print(e.render(), file=err)
         return 2
@@ -112,44 +113,36 @@ def _start(st: _Start) -> int:
             print(f"ptr repl: cannot load the scene: {e}", file=err)
             return 2
         raise
-    try:
-        return _run(st, session)
-    finally:
-        st.on_worker(session.close)   # the arm and the 3-D view are let go of where they were made
-
-
-def _run(st: _Start, session) -> int:
-    args, err = st.args, st.err
-    core = ReplCore(session, base_dir=st.base_dir)
+    core = ReplCore(session, base_dir=base_dir)
 
     replay_errors = 0
     replay_msgs: list[str] = []
-    if st.resume_text is not None:
-        ran, replay_errors = st.on_worker(core.replay, st.resume_text, str(args.resume),
-                                          lambda e: replay_msgs.append(e.render()))
+    if resume_text is not None:
+        ran, replay_errors = on_worker(core.replay, resume_text, str(args.resume),
+                                       lambda e: replay_msgs.append(e.render()))
         replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
                            f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
-        if st.torn:
-            n = st.torn.count("\n") + (not st.torn.endswith("\n"))
+        if torn:
+            n = torn.count("\n") + (not torn.endswith("\n"))
             replay_msgs.append(f"the journal's last {n} line{'s' if n != 1 else ''} were cut off "
                                "(torn) and did not run; they are kept in it as comments")
 
     # The journal.
-    own = J.Header(folder=str(st.base_dir),
-                   scene=str(Path(st.scene).resolve()) if st.scene else None,
-                   no_arm=st.no_arm, lib=[str(Path(d).resolve()) for d in st.lib])
+    own = J.Header(folder=str(base_dir), scene=str(Path(scene).resolve()) if scene else None,
+                   no_arm=no_arm, lib=[str(Path(d).resolve()) for d in lib],
+                   arm={k: v for k, v in arm_words.items() if v})
     same = bool(args.journal and args.resume
                 and Path(args.journal).resolve() == Path(args.resume).resolve())
     try:
-        if args.resume and (same or not args.journal) and J.is_journal(st.resume_text):
-            journal = J.Journal.append_to(Path(args.resume), torn=st.torn)
+        if args.resume and (same or not args.journal) and J.is_journal(resume_text):
+            journal = J.Journal.append_to(Path(args.resume), torn=torn)
         else:
             # A new journal; a resumed script that is not a journal is copied, not appended to.
             journal = J.Journal.create(Path(args.journal) if args.journal else J.new_journal_path(),
                                        own)
-            if st.resume_text is not None:
+            if resume_text is not None:
                 journal.comment(f"replayed from {args.resume}:")
-                journal.write([st.resume_text + J.quarantine(st.torn)])
+                journal.write([resume_text + J.quarantine(torn)])
     except FileExistsError:
         print(f"ptr repl: the journal {args.journal} already exists; carry it on with "
               f"--resume {args.journal}, or name another file", file=err)
@@ -162,13 +155,13 @@ def _run(st: _Start, session) -> int:
     where = f"journal: {journal.path}" if journal else "journal: none"
 
     try:
-        if st.pipe:
+        if pipe:
             print(where, file=err, flush=True)
             for m in replay_msgs:
                 print(m, file=err, flush=True)
             return run_pipe(core, sys.stdin, sys.stdout, err, errors=replay_errors)
         from pointing.runtime.repl.screen import Screen  # prompt_toolkit only for the screen
-        screen = Screen(core, history=_history(), executor=st.worker)
+        screen = Screen(core, history=_history(), executor=worker)
         screen.note(where)
         for m in replay_msgs:
             screen.note(m)
