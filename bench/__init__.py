@@ -9,8 +9,8 @@ measured.
 Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (start-up time of
 ``ptr check``/``fmt``/``run``), ``run`` (a whole ``ptr run``, statements per second), ``editor`` (editor and arithmetic
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
-``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
+``al`` (AL compilation), ``exports`` (sdf, urdf, directives and tf exports), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
 (pointing accuracy of record×3 + construct beside theory).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy")
+GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "accuracy")

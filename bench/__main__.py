@@ -67,6 +67,9 @@ def _run_group(name: str, quick: bool, log):
     if name == "models":
         from .models_bench import models
         return models(quick, log), ""
+    if name == "exports":
+        from .export_bench import exports_bench
+        return exports_bench(quick, log), ""
     if name == "ik":
         from .ik_bench import ik
         return ik(quick, log), ""

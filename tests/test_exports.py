@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 from pointing.lang import exports, model_io
 from pointing.lang.al import compile_al, named_walk
 from pointing.lang.errors import PtrRuntimeError, PtrSyntaxError
-from pointing.lang.exports.frames import quaternion_matrix, quaternions, rpy, rpy_matrix
+from pointing.lang.exports.frames import degrees, quaternion_matrix, quaternions, rpy, rpy_matrix
 from pointing.lang.exports.tf import read_bag
 from pointing.lang.formatter import format_statement
 from pointing.lang.parser import parse
@@ -237,6 +237,8 @@ def test_each_rotation_as_written_reads_back_to_1e_12(thousand, tmp_path):
             assert np.abs(rpy_matrix(float(repr(r)), float(repr(p)), float(repr(y))) - M).max() <= 1e-12
     for M, q in zip(frames.rel_R, quaternions(frames.rel_R).tolist()):
         assert np.abs(quaternion_matrix(*q) - M).max() <= 1e-12
+    for M, d in zip(frames.R, degrees(rpy(frames.R)).tolist()):  # directives: degrees
+        assert np.abs(rpy_matrix(*(math.radians(float(repr(v))) for v in d)) - M).max() <= 1e-12
 
 
 def test_a_structure_below_world_is_placed_at_its_absolute_location(tmp_path):
@@ -328,6 +330,30 @@ def test_the_tf_bag_has_the_qos_tf_static_needs(tmp_path):
     transforms = read_bag(tmp_path / "cell")
     assert [c for _, c, _, _ in transforms][:3] == ["BRACKET", "BRACKET_BORE", "BRACKET_HANDLE"]
     assert transforms[0][0] == "world" and transforms[1][0] == "BRACKET"
+
+
+def test_the_message_is_the_bytes_rosbags_serializes():
+    """The hand-written CDR of the TFMessage, byte for byte against rosbags' serializer,
+    with names of every length modulo 8 (every padding) and a stamp that needs both fields."""
+    from rosbags.typesys import Stores, get_typestore
+
+    w = random_world(200, seed=11)
+    for i, node in enumerate(list(w.walk(w.root))[4:60]):
+        node[0].pname = "Q" * (1 + i % 9)  # the index is not used again: lengths only
+    tf = exports.DIALECTS["tf"]
+    frames = exports.collect(w, w.root, "mm", relative=True)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    stamp = T["builtin_interfaces/msg/Time"](sec=1_700_000_000, nanosec=123_456_789)
+    msgs = [T["geometry_msgs/msg/TransformStamped"](
+                header=T["std_msgs/msg/Header"](stamp=stamp, frame_id=par), child_frame_id=child,
+                transform=T["geometry_msgs/msg/Transform"](
+                    translation=T["geometry_msgs/msg/Vector3"](x=p[0], y=p[1], z=p[2]),
+                    rotation=T["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])))
+            for par, child, p, q in tf.transforms(frames)]
+    expected = store.serialize_cdr(T["tf2_msgs/msg/TFMessage"](transforms=msgs),
+                                   "tf2_msgs/msg/TFMessage")
+    assert tf.message(frames, 1_700_000_000_123_456_789) == bytes(expected)
 
 
 def test_a_bag_replaces_an_older_bag_but_nothing_else(tmp_path):

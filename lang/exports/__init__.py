@@ -32,8 +32,10 @@ whole).  Bad input raises :class:`PtrRuntimeError` and writes nothing.
 """
 from __future__ import annotations
 
+import gc
 import os
 import re
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..ast import EXPORT_FORMATS
@@ -82,6 +84,19 @@ def dialect(fmt: str) -> Dialect:
     return d
 
 
+@contextmanager
+def _no_gc():
+    """No garbage collection meanwhile: an export makes many objects and no cycles, and
+    every collection would walk the whole tree (at 10⁵ nodes it tripled the time)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def export_text(world: World, root: Node, fmt: str, units: str) -> str:
     """The structure at ``root`` as ``fmt`` text (sdf, urdf, directives)."""
     d = dialect(fmt)
@@ -89,7 +104,8 @@ def export_text(world: World, root: Node, fmt: str, units: str) -> str:
         raise PtrRuntimeError(f"a {d.name} export is a {d.description}, a folder and not text, "
                               "so it cannot be printed",
                               hint=f"give it a folder name to write: export {d.name} cell_{d.name}")
-    return d.generate(d.frames(world, root, units))
+    with _no_gc():
+        return d.generate(d.frames(world, root, units))
 
 
 def export_file(world: World, root: Node, fmt: str, path: str | os.PathLike, units: str,
@@ -98,12 +114,13 @@ def export_file(world: World, root: Node, fmt: str, path: str | os.PathLike, uni
 
     OSError (the folder is missing, not writable …) propagates with nothing written."""
     d = dialect(fmt)
-    frames = d.frames(world, root, units)
-    if d.text:
-        from ..model_io import write_atomic
-        write_atomic(path, d.generate(frames))
-    else:
-        d.write(frames, Path(path), **options)
+    with _no_gc():
+        frames = d.frames(world, root, units)
+        if d.text:
+            from ..model_io import write_atomic
+            write_atomic(path, d.generate(frames))
+        else:
+            d.write(frames, Path(path), **options)
     return len(frames)
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..tree import INDEPENDENT
 from . import Dialect
-from .frames import Frames, number, rpy
+from .frames import Frames, degrees, integral_zeros, rpy
 
 
 class Directives(Dialect):
@@ -39,7 +39,7 @@ class Directives(Dialect):
     def generate(self, frames: Frames) -> str:
         names, parent, how = frames.names, frames.parent, frames.how
         m = frames.model
-        rows = np.concatenate([frames.p + 0.0, np.degrees(rpy(frames.R)) + 0.0], axis=1).tolist()
+        rows = np.concatenate([frames.p + 0.0, degrees(rpy(frames.R))], axis=1).tolist()
         where = frames.where
         out = ["# Drake model directives written by the pointing system (Grossman & Taylor, AIM-274)",
                f"# for the structure at {where}: one frame a node, in the model instance {m};",
@@ -49,12 +49,14 @@ class Directives(Dialect):
             out.append("# Not written (under the system's own nodes): "
                        + ", ".join(frames.left_out[:8]) + (", ..." if len(frames.left_out) > 8 else ""))
         out += ["directives:", "- add_model_instance:", f"    name: {m}"]
+        body = []
+        add = body.append
         for i, name in enumerate(names):
             j = parent[i]
             base = "world" if j < 0 or how[i] == INDEPENDENT else f"{m}::{names[j]}"
-            x, y, z, r, p, w = (number(v) for v in rows[i])
-            out.append(f"- add_frame:\n    name: {m}::{name}\n    X_PF:\n      base_frame: {base}\n"
-                       f"      translation: [{x}, {y}, {z}]\n"
-                       f"      rotation: !Rpy {{ deg: [{r}, {p}, {w}] }}")
+            add(f"- add_frame:\n    name: {m}::{name}\n    X_PF:\n      base_frame: {base}\n"
+                "      translation: [%r, %r, %r]\n"
+                "      rotation: !Rpy { deg: [%r, %r, %r] }" % tuple(rows[i]))
+        out.append(integral_zeros("\n".join(body)))
         out.append("")
         return "\n".join(out)

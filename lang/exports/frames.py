@@ -20,6 +20,7 @@ Rotations are written in forms that read back to the last bit or two:
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,27 +99,30 @@ def collect(world: World, root: Node, units: str, *, relative: bool = False,
     names: list[str] = []
     parent: list[int] = []
     how: list[int] = []
-    nodes: list[Node] = []
+    xfs: list = []
+    loose: list[tuple[int, Node]] = []  # independent nodes below an object: (index, node)
     left_out: list[str] = []
     index: dict[str, int] = {}
     for node, name, parent_name in named_walk(world, root, left_out=left_out):
-        index[name] = len(names)
+        i = len(names)
+        index[name] = i
         names.append(name)
-        parent.append(-1 if parent_name is None else index[parent_name])
         how.append(node.how)
-        nodes.append(node)
+        if parent_name is None:
+            parent.append(-1)
+            xfs.append(world.abs_loc(node))
+        else:
+            parent.append(index[parent_name])
+            xfs.append(node.xf)
+            if node.how == INDEPENDENT:
+                loose.append((i, node))
     if not names:
         shown = (": " + ", ".join(left_out[:4]) + (", …" if len(left_out) > 4 else "")
                  + " hang under the arm") if left_out else ""
         raise PtrRuntimeError(f"there is nothing to {what}: WORLD holds no parts{shown}",
                               hint="make a part first (new NAME), or load a model")
-    n = len(names)
-    R = np.empty((n, 3, 3))
-    p = np.empty((n, 3))
-    for i, node in enumerate(nodes):
-        xf = world.abs_loc(node) if parent[i] < 0 else node.xf
-        R[i] = xf.R
-        p[i] = xf.p
+    R = np.array([x.R for x in xfs], dtype=float).reshape(-1, 3, 3)
+    p = np.array([x.p for x in xfs], dtype=float).reshape(-1, 3)
     num, den = ratio
     p *= num
     p /= den
@@ -130,12 +134,11 @@ def collect(world: World, root: Node, units: str, *, relative: bool = False,
     out = Frames(model, at_world, world.path(root), names, parent, how, R, p, left_out)
     if relative:
         out.rel_R, out.rel_p = R.copy(), p.copy()
-        for i, node in enumerate(nodes):
-            if how[i] == INDEPENDENT and parent[i] >= 0:
-                dad = world.abs_loc(node.dad)
-                Rt = dad.R.T
-                out.rel_R[i] = Rt @ R[i]
-                out.rel_p[i] = Rt @ (p[i] - dad.p * num / den)
+        for i, node in loose:
+            dad = world.abs_loc(node.dad)
+            Rt = dad.R.T
+            out.rel_R[i] = Rt @ R[i]
+            out.rel_p[i] = Rt @ (p[i] - dad.p * num / den)
     return out
 
 
@@ -153,6 +156,16 @@ def rpy(R: np.ndarray) -> np.ndarray:
     out = np.stack([roll, pitch, yaw], axis=1) + 0.0  # + 0.0: no −0
     out[out == -np.pi] = np.pi  # the same rotation; the positive one reads better
     return out
+
+
+def degrees(rad: np.ndarray) -> np.ndarray:
+    """Angles in degrees, each as the shortest decimal (to 9 places) that is the same angle to
+    the last bit or so: 30, not 29.999999999999996 (the exact conversion, where no such
+    decimal is within 2⁻⁵² of it)."""
+    deg = np.degrees(rad)
+    short = np.round(deg, 9)
+    close = np.abs(np.radians(short) - rad) <= np.abs(rad) * 2.0 ** -52
+    return np.where(close, short, deg) + 0.0
 
 
 def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
@@ -199,6 +212,16 @@ def quaternion_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+_POINT_ZERO = re.compile(r"\.0(?=[ ,\]<\"\n]|$)")
+
+
+def integral_zeros(text: str) -> str:
+    """Drop the ``.0`` of every whole number in a text of ``%r``-formatted floats and names
+    (``1.0 0.0`` → ``1 0``): one pass over the whole text, the same as :func:`number` on each.
+    Only for text whose other words hold no ``.0`` (names are letters, digits and ``_``)."""
+    return _POINT_ZERO.sub("", text)
 
 
 def number(x: float) -> str:

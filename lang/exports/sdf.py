@@ -21,7 +21,7 @@ import numpy as np
 
 from ..tree import INDEPENDENT
 from . import Dialect
-from .frames import Frames, number, rpy
+from .frames import Frames, integral_zeros, rpy
 
 
 class Sdf(Dialect):
@@ -53,23 +53,25 @@ class Sdf(Dialect):
                 "    <static>true</static>"]
         if frames.at_world:
             out.append('    <link name="WORLD"/>')
+        body = []
+        add = body.append
         for i, name in enumerate(names):
-            pose = " ".join(number(v) for v in rows[i])
+            pose = "%r %r %r %r %r %r" % tuple(rows[i])
             j = parent[i]
             if j < 0:
                 if frames.at_world:
-                    out.append(f'    <frame name="{name}" attached_to="WORLD">'
-                               f'<pose relative_to="WORLD">{pose}</pose></frame>')
+                    add(f'    <frame name="{name}" attached_to="WORLD">'
+                        f'<pose relative_to="WORLD">{pose}</pose></frame>')
                 else:
-                    out.append(f'    <link name="{name}"><pose relative_to="__model__">{pose}'
-                               "</pose></link>")
+                    add(f'    <link name="{name}"><pose relative_to="__model__">{pose}</pose></link>')
             elif how[i] == INDEPENDENT:
-                out.append(f'    <frame name="{name}" attached_to="{root}">'
-                           f'<pose relative_to="__model__">{pose}</pose></frame>')
+                add(f'    <frame name="{name}" attached_to="{root}">'
+                    f'<pose relative_to="__model__">{pose}</pose></frame>')
             else:
                 p = names[j]
-                out.append(f'    <frame name="{name}" attached_to="{p}">'
-                           f'<pose relative_to="{p}">{pose}</pose></frame>')
+                add(f'    <frame name="{name}" attached_to="{p}">'
+                    f'<pose relative_to="{p}">{pose}</pose></frame>')
+        out.append(integral_zeros("\n".join(body)))
         out += ["  </model>", "</sdf>", ""]
         return "\n".join(out)
 

@@ -20,9 +20,12 @@ from __future__ import annotations
 
 import os
 import shutil
+import struct
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 
 from ..errors import PtrRuntimeError
@@ -74,28 +77,45 @@ class Tf(Dialect):
         return [("world" if parent[i] < 0 else names[parent[i]], names[i], p[i], q[i])
                 for i in range(len(names))]
 
-    def message(self, frames: Frames, stamp_ns: int):
-        """(the serialized TFMessage, the typestore)."""
-        *_, Stores, get_typestore = _rosbags()
-        store = get_typestore(Stores.ROS2_JAZZY)
-        T = store.types
-        Time = T["builtin_interfaces/msg/Time"]
-        Header = T["std_msgs/msg/Header"]
-        TransformStamped = T["geometry_msgs/msg/TransformStamped"]
-        Transform = T["geometry_msgs/msg/Transform"]
-        Vector3 = T["geometry_msgs/msg/Vector3"]
-        Quaternion = T["geometry_msgs/msg/Quaternion"]
-        TFMessage = T[MSGTYPE]
-        stamp = Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
-        out = [TransformStamped(header=Header(stamp=stamp, frame_id=par), child_frame_id=child,
-                                transform=Transform(translation=Vector3(x=x, y=y, z=z),
-                                                    rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
-               for par, child, (x, y, z), (qx, qy, qz, qw) in self.transforms(frames)]
-        return store.serialize_cdr(TFMessage(transforms=out), MSGTYPE), store
+    def message(self, frames: Frames, stamp_ns: int) -> bytes:
+        """The TFMessage, serialized as ROS 2 does (CDR, little endian).
+
+        Written directly (building rosbags' message objects costs about 10 µs a
+        transform); a test checks it byte for byte against rosbags' serializer."""
+        names, parent = frames.names, frames.parent
+        n = len(names)
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        stamp = struct.pack("<iI", sec, nsec)
+        # a CDR string: uint32 length with the NUL, the bytes, the NUL
+        strings = [struct.pack("<I", len(b) + 1) + b + b"\0"
+                   for b in (nm.encode("utf-8") for nm in names)]
+        world = struct.pack("<I", 6) + b"world\0"
+        numbers = np.concatenate([frames.rel_p + 0.0, quaternions(frames.rel_R)], axis=1)
+        doubles = numbers.astype("<f8").tobytes()
+        pads = (b"", b"\0", b"\0\0", b"\0\0\0", b"\0" * 4, b"\0" * 5, b"\0" * 6, b"\0" * 7)
+        out = [b"\x00\x01\x00\x00", struct.pack("<I", n)]  # encapsulation: CDR little endian
+        add = out.append
+        r = 4  # offset in the payload (alignment counts from after the encapsulation)
+        for i in range(n):
+            j = parent[i]
+            frame_id = world if j < 0 else strings[j]
+            child = strings[i]
+            r += 8 + len(frame_id)          # the stamp, then header.frame_id
+            pad4 = -r & 3
+            r += pad4 + len(child)          # child_frame_id, 4-aligned
+            pad8 = -r & 7
+            r += pad8 + 56                  # translation and rotation, 8-aligned
+            add(stamp)
+            add(frame_id)
+            add(pads[pad4])
+            add(child)
+            add(pads[pad8])
+            add(doubles[56 * i:56 * i + 56])
+        return b"".join(out)
 
     def write(self, frames: Frames, path: Path, stamp_ns: int | None = None) -> None:
         """Write the bag folder ``path``; replaces a bag there, refuses anything else."""
-        *_, StoragePlugin, Writer, _s, _g = _rosbags()
+        *_, StoragePlugin, Writer, Stores, get_typestore = _rosbags()
         if stamp_ns is None:
             stamp_ns = time.time_ns()
         target = Path(os.path.realpath(path)) if os.path.islink(path) else Path(path)
@@ -105,7 +125,8 @@ class Tf(Dialect):
                                   "only when nothing (or an older bag) is in the way",
                                   hint="choose another name, or remove it first")
         folder = target.parent if str(target.parent) else Path(".")
-        data, store = self.message(frames, stamp_ns)
+        store = get_typestore(Stores.ROS2_JAZZY)
+        data = self.message(frames, stamp_ns)
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder))
         try:
             new = tmp / target.name

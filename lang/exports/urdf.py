@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import Dialect
-from .frames import Frames, number, rpy
+from .frames import Frames, integral_zeros, rpy
 
 
 class Urdf(Dialect):
@@ -38,12 +38,14 @@ class Urdf(Dialect):
                        + ", ".join(frames.left_out[:8]) + (", ..." if len(frames.left_out) > 8 else ""))
         out[-1] += " -->"
         out += [f'<robot name="{frames.model}">', '  <link name="world"/>']
+        body = []
+        add = body.append
         for i, name in enumerate(names):
             j = parent[i]
-            x, y, z, r, p, w = (number(v) for v in rows[i])
-            out.append(f'  <link name="{name}"/>\n'
-                       f'  <joint name="{name}_joint" type="fixed">'
-                       f'<parent link="{"world" if j < 0 else names[j]}"/><child link="{name}"/>'
-                       f'<origin xyz="{x} {y} {z}" rpy="{r} {p} {w}"/></joint>')
+            add(f'  <link name="{name}"/>\n'
+                f'  <joint name="{name}_joint" type="fixed">'
+                f'<parent link="{"world" if j < 0 else names[j]}"/><child link="{name}"/>'
+                '<origin xyz="%r %r %r" rpy="%r %r %r"/></joint>' % tuple(rows[i]))
+        out.append(integral_zeros("\n".join(body)))
         out += ["</robot>", ""]
         return "\n".join(out)

@@ -28,13 +28,13 @@ directives:
     X_PF:
       base_frame: world
       translation: [0.254, 1.524, 0]
-      rotation: !Rpy { deg: [0, 0, 29.999999999999996] }
+      rotation: !Rpy { deg: [0, 0, 30] }
 - add_frame:
     name: pointing::BEAM_BORE
     X_PF:
       base_frame: pointing::BEAM
       translation: [0, 0.0381, 0.1524]
-      rotation: !Rpy { deg: [25.000000000000004, 90, 0] }
+      rotation: !Rpy { deg: [25, 90, 0] }
 - add_frame:
     name: pointing::BEAM_MARK
     X_PF:
