@@ -195,9 +195,11 @@ def _cmd_export(args) -> int:
         if args.output:
             try:
                 count = exports.export_file(world, root, args.to, args.output, units)
-            except OSError as e:
-                print(f"ptr export: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+            except exports.ExportWriteError as e:
+                print(f"ptr export: {e.message}", file=sys.stderr)
                 return 2
+            for note in count.notes:
+                print(f"ptr export: note: {note}", file=sys.stderr)
             print(f"ptr export: wrote {exports.dialect(args.to).description} ({count} frame"
                   f"{'s' if count != 1 else ''}) to {args.output}", file=sys.stderr)
             return 0

@@ -773,10 +773,9 @@ class Session:
         if st.path is None:
             self.out(exports.export_text(self.world, root, st.format, self.units).rstrip("\n"))
             return
-        try:
-            count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
+        for note in count.notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         d = exports.dialect(st.format)
         self.out(f"wrote {d.description} for {self.world.path(root)} ({count} frame"
                  f"{'s' if count != 1 else ''}, metres) to {st.path}")

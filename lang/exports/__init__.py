@@ -43,7 +43,7 @@ from ..errors import PtrRuntimeError
 from ..tree import Node, World
 from .frames import Frames, collect
 
-__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "dialect",
+__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "Written", "ExportWriteError", "dialect",
            "collect", "Frames"]
 
 FORMATS = EXPORT_FORMATS
@@ -108,20 +108,54 @@ def export_text(world: World, root: Node, fmt: str, units: str) -> str:
         return d.generate(d.frames(world, root, units))
 
 
-def export_file(world: World, root: Node, fmt: str, path: str | os.PathLike, units: str,
-                **options) -> int:
-    """Write the structure at ``root`` as ``fmt`` to ``path``.  Returns the number of frames.
+class ExportWriteError(PtrRuntimeError):
+    """The export's file or folder could not be written (nothing was)."""
 
-    OSError (the folder is missing, not writable …) propagates with nothing written."""
+
+class Written(int):
+    """What :func:`export_file` did: the number of frames written (it is that int), and
+    ``notes`` for the person from the file writer (as for ``save``)."""
+
+    notes: list
+
+    def __new__(cls, count: int, notes=()):
+        self = super().__new__(cls, count)
+        self.notes = list(notes or ())
+        return self
+
+
+def export_file(world: World, root: Node, fmt: str, path: str | os.PathLike, units: str,
+                **options) -> Written:
+    """Write the structure at ``root`` as ``fmt`` to ``path``; returns the frames written.
+
+    Every failure, a file that cannot be written included, is a :class:`PtrRuntimeError`,
+    and nothing has been written then."""
     d = dialect(fmt)
     with _no_gc():
         frames = d.frames(world, root, units)
-        if d.text:
-            from ..model_io import write_atomic
-            write_atomic(path, d.generate(frames))
-        else:
-            d.write(frames, Path(path), **options)
-    return len(frames)
+        try:
+            if d.text:
+                from ..model_io import write_atomic
+                notes = write_atomic(path, d.generate(frames))
+            else:
+                notes = d.write(frames, Path(path), **options)
+        except _WRITE_ERRORS as e:
+            reason = getattr(e, "reason", None) or getattr(e, "strerror", None) or str(e)
+            raise ExportWriteError(f"cannot write {os.fspath(path)}: {reason}") from None
+    return Written(len(frames), notes if isinstance(notes, list) else ())
+
+
+def _write_errors() -> tuple:
+    errors: list = [OSError]
+    try:  # the file layer's own error, where there is one (lang/fileio)
+        from .. import fileio
+        errors.append(fileio.FileProblem)
+    except ImportError:
+        pass
+    return tuple(errors)
+
+
+_WRITE_ERRORS = _write_errors()
 
 
 def _dialects() -> dict[str, Dialect]:
