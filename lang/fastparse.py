@@ -163,6 +163,8 @@ class _Fast:
         m = _PATH.match(self.text, self.i)
         if m is None:
             return None
+        if "\0" in m.group(0):  # no file is named so: Lark's path rule says where
+            raise _Bail
         self.i = m.end()
         if m.lastgroup == "STRING":
             return m.group("STRING")[1:-1]

@@ -31,14 +31,14 @@ from typing import Callable
 import numpy as np
 
 from pointing.lang import ast as A
-from pointing.lang import model_io
+from pointing.lang import fileio, model_io
 from pointing.lang.errors import NOWHERE, PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
 from pointing.lang.macros import Expander, builtin_table
 from pointing.lang.parser import parse
 from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
-                                  construct, type_name, unary)
+                                  construct, is_finite, type_name, unary)
 from pointing.runtime.arms.base import ArmError, Confirm
 
 UNIT_METRES = model_io.UNIT_METRES
@@ -75,6 +75,7 @@ class _Snapshot:
     units: str
     noise_m: float
     seed: int
+    speed: float
     queue: list
     dirty: bool
 
@@ -110,6 +111,7 @@ class Session:
         self.units = "inches"
         self.noise_m = 0.0
         self.seed = 0
+        self.speed = A.SPEED_DEFAULT   # set speed: computer-made motions, a fraction of the maximum
         self._rng = np.random.default_rng(0)
         self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
         self._in_statement = False
@@ -118,6 +120,7 @@ class Session:
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
         self.dirty = False           # changes since the last save/al
+        self._tip0 = None
         # What free/joy wait on when nothing is queued (the interpreter's jog mode, or "press
         # Enter when the arm is there"): called inside the arm's hand_guide.
         self.jog_hook: Callable[["Session", A.Free | A.Joy], None] | None = None
@@ -143,9 +146,10 @@ class Session:
         return UNIT_METRES[self.units]
 
     def _tell_arm_units(self) -> None:
-        """The arm's messages speak the session's length unit."""
+        """The arm's messages speak the session's length unit; its motions go at ``speed``."""
         if self.has_arm:
             self.arm.set_units(self.units, self.metres)
+            self.arm.set_speed(self.speed)
 
     def _to_trans(self, M) -> Trans:
         """A pose from the arm (metres) in the session's unit.  Lengths are rounded to
@@ -238,6 +242,7 @@ class Session:
         """Run one top-level statement, all-or-nothing."""
         base_dir = base_dir if base_dir is not None else self.base_dir
         snap = self._snapshot()
+        self._tip0 = None            # the physical pointer before this statement bent it
         self.world.begin()
         self._rng_saved, self._in_statement = None, True
         try:
@@ -252,6 +257,7 @@ class Session:
         except BaseException:
             self.world.rollback()
             self._restore(snap)
+            self._unbend()
             self.sync_arm()
             raise
         else:
@@ -259,15 +265,23 @@ class Session:
         finally:
             self._in_statement, self._rng_saved = False, None
 
+    def _unbend(self) -> None:
+        """Undo a ``hand bend`` of the failed statement: the simulated person's bend is
+        part of what the statement did (unlike a motion, it can be put back)."""
+        tip0, self._tip0 = self._tip0, None
+        if tip0 is not None:
+            self.arm.bend(tip0)
+
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},
                          {k: list(v) for k, v in self.stacks.items()},
-                         self.defaults, self.units, self.noise_m, self.seed,
+                         self.defaults, self.units, self.noise_m, self.seed, self.speed,
                          list(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         self.cursors, self.stacks = s.cursors, s.stacks
         self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
+        self.speed = s.speed
         if self._rng_saved is not None:
             self._rng, state = self._rng_saved
             self._rng.bit_generator.state = state
@@ -583,8 +597,14 @@ class Session:
             else:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
-        self._arm_call(lambda: self.arm.move_to_pose(self._to_matrix(target_arm),
-                                                     confirm=self.confirm))
+        try:
+            self.arm.move_to_pose(self._to_matrix(target_arm), confirm=self.confirm)
+        except ArmError as e:
+            hint = None
+            if e.kind == "refused" and self.confirm is None:
+                hint = ("a script moves a live robot only when it is run with ptr run "
+                        "--allow-motion (each motion is still announced)")
+            raise PtrRuntimeError(str(e), hint=hint) from None
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
@@ -599,12 +619,17 @@ class Session:
 
     def _x_Free(self, st) -> None:
         if not self.queue:
-            if self.interactive and self.jog_hook is not None:
-                hook = self.jog_hook
+            hook = self.jog_hook
+            # The interpreter's jog mode, or (a live arm, in a script too) "Enter when it is there".
+            if hook is not None and (self.interactive or not self.arm.simulated_operator):
                 self._arm_call(lambda: self.arm.hand_guide(lambda: hook(self, st)))
                 self.sync_arm()
                 return
             word = type(st).__name__.lower()
+            if self.has_arm and not self.arm.simulated_operator:
+                raise PtrRuntimeError(f"{word}: nobody is here to say when {self.arm.name} is "
+                                      "where it should be", hint="run it from a terminal: Enter "
+                                      "there is the memo's 'stop arm'")
             raise PtrRuntimeError(
                 f"{word}: the operator has nothing to do (no hand action is queued)",
                 hint="in a script, say what the person does first: hand touch FRAME, or "
@@ -624,6 +649,10 @@ class Session:
     _x_Joy = _x_Free
 
     def _x_HandTouch(self, st: A.HandTouch) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand touch: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         if isinstance(st.frame, A.Param):
             raise PtrRuntimeError(f"${st.frame.name} is a macro parameter, outside a macro")
         self._arm_call(lambda: self.arm.frame_pose(st.frame))   # unknown frames fail now
@@ -644,6 +673,10 @@ class Session:
         return out
 
     def _x_HandJoints(self, st: A.HandJoints) -> None:
+        if self.has_arm and not self.arm.simulated_operator:
+            raise PtrRuntimeError(f"hand joints: {self.arm.name} is a live robot; no simulated person "
+                                  "pushes it", hint="guide it by hand instead: free, then Enter "
+                                  "when it is there")
         q = self.joints_si([self._atom(a) for a in st.values])
         lo, hi = self.arm.joint_limits
         lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
@@ -657,7 +690,10 @@ class Session:
 
     def _x_HandBend(self, st: A.HandBend) -> None:
         off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
+        before = self._arm_call(lambda: self.arm.tip_offset)
         self._arm_call(lambda: self.arm.bend(off))
+        if self._tip0 is None:
+            self._tip0 = np.array(before, dtype=float)
 
     def _x_Scene(self, st: A.Scene) -> None:
         frames = self._arm_call(lambda: self.arm.scene_frames())
@@ -674,7 +710,12 @@ class Session:
             self.set_units(st.value)
             return
         v = self._atom(st.value)
-        if st.setting == "noise":
+        if st.setting == "speed":
+            if not (0 < v <= 1):
+                raise PtrRuntimeError(A.SPEED_RANGE, st.value.pos)
+            self.speed = v
+            self._tell_arm_units()
+        elif st.setting == "noise":
             if v < 0 or not math.isfinite(v):
                 raise PtrRuntimeError("set noise takes a standard deviation ≥ 0", st.value.pos)
             self.noise_m = v * self.metres
@@ -690,14 +731,28 @@ class Session:
         if units == self.units:
             return
         f = UNIT_METRES[self.units] / UNIT_METRES[units]
-        for n, _ in self.world.walk(self.world.root):
-            self.world.force_xf(n, n.xf.scaled(f))
-        for s, stack in self.stacks.items():
-            self.stacks[s] = [v.scaled(f) if isinstance(v, Trans) else
-                              Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+        # Everything is converted first and checked finite; only then is anything changed.
+        nodes = [n for n, _ in self.world.walk(self.world.root)]
         for c in self.cursors["K"]:  # killed structures keep their lengths in step too
-            for n, _ in self.world.walk(c):
-                self.world.force_xf(n, n.xf.scaled(f))
+            nodes += [n for n, _ in self.world.walk(c)]
+        xfs = [n.xf.scaled(f) for n in nodes]
+        for n, xf in zip(nodes, xfs):
+            if not is_finite(xf):
+                raise PtrRuntimeError(f"cannot change to {units}: the location of "
+                                      f"{self.world.path(n)} would overflow",
+                                      hint="move or kill the part first")
+        stacks = {}
+        for s, stack in self.stacks.items():
+            new = [v.scaled(f) if isinstance(v, Trans) else
+                   Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+            for i, v in enumerate(new):
+                if not is_finite(v):
+                    raise PtrRuntimeError(f"cannot change to {units}: {s}:[{len(new) - 1 - i}] "
+                                          "would overflow", hint=f"pop it first ({s.lower()}:↑)")
+            stacks[s] = new
+        for n, xf in zip(nodes, xfs):
+            self.world.force_xf(n, xf)
+        self.stacks.update(stacks)
         self.units = units
         self._tell_arm_units()
 
@@ -713,12 +768,15 @@ class Session:
             raise PtrRuntimeError(f"N: is {root.pname}, one of the system's own nodes; "
                                   "save a part, or WORLD for the whole model")
         try:
-            skipped = model_io.save(self.world, root, self._path(st.path), self.units)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+            text, skipped = model_io.dumps(self.world, root, self.units)
+            notes = model_io.write_atomic(self._path(st.path), text)
+        except fileio.FileProblem as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.reason}") from None
         if skipped:
             self._warn(PtrError("not saved, since they belong to the arm: " + "; ".join(skipped),
                                 st.pos, severity="warning"))
+        for note in notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         self.out(f"saved {self.world.path(root)} to {st.path}")
         self.dirty = False
 
@@ -727,17 +785,22 @@ class Session:
         if path.suffix.lower() == ".al":
             from pointing.lang.al_reader import read_al
             try:
-                text = path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as e:
-                raise PtrRuntimeError(f"cannot read {st.path}: {getattr(e, 'strerror', None) or e}") from None
+                text = fileio.read_text(path, "al")
+            except fileio.FileProblem as e:
+                raise PtrRuntimeError(f"cannot read {st.path}: {e.reason}") from None
             src_world = read_al(text, str(st.path), units=self.units)
             src_root, units = src_world.root, self.units
         else:
             try:
                 src_world, src_root, units = model_io.load(path)
+            except model_io.UnreadableModel as e:
+                raise PtrRuntimeError(f"cannot read {st.path}: {e.reason}") from None
             except model_io.ModelFileError as e:
                 raise PtrRuntimeError(f"cannot load {e}") from None
-        model_io.convert_units(src_world, units, self.units)
+        try:
+            model_io.convert_units(src_world, units, self.units, str(st.path))
+        except model_io.ModelFileError as e:
+            raise PtrRuntimeError(f"cannot load {e}") from None
         for n, _ in src_world.walk(src_root):
             if n.pname in SYSTEM_NAMES and n is not src_world.root:
                 raise PtrRuntimeError(f"{st.path} holds a node named {n.pname}, which is the name "
@@ -761,9 +824,11 @@ class Session:
             self.out(text.rstrip("\n"))
             return
         try:
-            model_io.write_atomic(self._path(st.path), text)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+            notes = model_io.write_atomic(self._path(st.path), text)
+        except fileio.FileProblem as e:
+            raise PtrRuntimeError(f"cannot write {st.path}: {e.reason}") from None
+        for note in notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         self.out(f"wrote AL declarations for {self.world.path(self.cursor('N'))} to {st.path}")
 
     def _x_Export(self, st: A.Export) -> None:
