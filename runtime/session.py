@@ -93,13 +93,15 @@ class Session:
         self.interactive = interactive
         self.base_dir = base_dir
         self.view_url: str | None = None
+        self.tree_view = None        # the 3-D view's drawing of the tree (runtime/view.py)
         if arm == "default":
             from pointing.runtime.arms.sim import SimulatedArm  # Drake is imported only here
             meshcat = None
-            if view:  # the 3-D view: Drake's Meshcat, served on localhost
-                from pydrake.geometry import Meshcat
-                meshcat = Meshcat()
+            if view:  # the 3-D view: Drake's Meshcat, served on 127.0.0.1 only
+                from pointing.runtime.view import TreeView, open_meshcat
+                meshcat = open_meshcat()
                 self.view_url = meshcat.web_url()
+                self.tree_view = TreeView(meshcat)
             arm = SimulatedArm(scene, arm=arm_spec, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
@@ -138,6 +140,7 @@ class Session:
         self.cursors["M"] = [self.node_arm]
         self.cursors["K"] = []
         self.stacks: dict[str, list[Value]] = {s: [] for s in A.STACKS}
+        self.redraw_view()
 
     # -- units and the arm ----------------------------------------------------
     @property
@@ -259,11 +262,28 @@ class Session:
             self._restore(snap)
             self._unbend()
             self.sync_arm()
+            self.redraw_view()
             raise
         else:
             self.world.commit()
+            self.redraw_view()
         finally:
             self._in_statement, self._rng_saved = False, None
+
+    def close(self) -> None:
+        """Let go of the arm and the 3-D view.  Call it on the thread that made the session:
+        Drake's Meshcat may be destroyed only there."""
+        import gc
+        if self.has_arm:
+            self.arm.close()
+        self.tree_view = None
+        self.arm, self.has_arm = NoArm(), False
+        gc.collect()           # Drake's diagrams are reference cycles: collect them here
+
+    def redraw_view(self) -> None:
+        """Draw the tree in the 3-D view, if there is one (it never raises)."""
+        if self.tree_view is not None:
+            self.tree_view.update(self)
 
     def _unbend(self) -> None:
         """Undo a ``hand bend`` of the failed statement: the simulated person's bend is
@@ -845,10 +865,9 @@ class Session:
         if st.path is None:
             self.out(exports.export_text(self.world, root, st.format, self.units).rstrip("\n"))
             return
-        try:
-            count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
+        for note in count.notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         d = exports.dialect(st.format)
         self.out(f"wrote {d.description} for {self.world.path(root)} ({count} frame"
                  f"{'s' if count != 1 else ''}, metres) to {st.path}")
