@@ -105,3 +105,35 @@ def test_pygmentize_dash_l_ptr(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pygments", "-l", "ptr", "-f", "html", str(f)],
                        capture_output=True, text=True)
     assert r.returncode == 0 and '<span class="k">macro</span>' in r.stdout
+
+
+def test_the_docs_ptr_code_blocks_parse_and_colour():
+    """Every ```ptr block of the docs is PTR the parser takes and the lexer colours without
+    an error token."""
+    import re
+    from pathlib import Path
+
+    from pointing.lang.recover import parse_all
+    root = Path(__file__).resolve().parent.parent
+    blocks = 0
+    for f in sorted((root / "docs").glob("*.md")) + [root / "README.md"]:
+        text = f.read_text(encoding="utf-8")
+        for m in re.finditer(r"^```ptr\n(.*?)^```$", text, re.M | re.S):
+            blocks += 1
+            body = m.group(1)
+            assert parse_all(body, str(f)).errors == [], (f, body)
+            assert [t for t in tokenize(body) if t.kind == "other"] == [], (f, body)
+    assert blocks >= 5
+
+
+def test_the_pygmentize_script(tmp_path):
+    import shutil
+    from pathlib import Path
+    # the script of this environment's pygments (python -m pygments is tested above)
+    exe = shutil.which("pygmentize", path=str(Path(sys.executable).parent))
+    if exe is None:  # pragma: no cover - an environment that shares another's pygments
+        return
+    f = tmp_path / "x.ptr"
+    f.write_text("new bracket; a:←v 1 2 3\n", encoding="utf-8")
+    r = subprocess.run([exe, "-l", "ptr", "-f", "raw", str(f)], capture_output=True, text=True)
+    assert r.returncode == 0 and "Token.Keyword\t'new'" in r.stdout, r.stderr
