@@ -53,9 +53,11 @@ HELP: dict[str, tuple[str, str]] = {
               "carried by the arm."),
     "free": ("free / joy — hand the arm to the person (jog mode here); Enter is 'stop arm'",
              "With a hand action queued, free/joy carries it out.  With none, the interactive "
-             "interpreter opens jog mode: x/X y/Y z/Z move M: along R:'s axes, a/A b/B c/C turn "
-             "it about them (about M:'s origin), + and - change the step, Enter stops the arm, "
-             "Ctrl-C cancels (the arm goes back).  The journal gets the hand joints that "
+             "interpreter opens jog mode: x/X y/Y z/Z move M: along the jog frame's axes, a/A b/B "
+             "c/C turn it about them (about M:'s origin); f switches the jog frame (R:'s node, "
+             "WORLD, the tool: M:'s own axes); j jogs joint by joint (1-6 pick the joint, x/X "
+             "move it); + and - change the step, Enter stops the arm, Ctrl-C cancels (the arm "
+             "goes back).  Set m:←pointer first to move the pointer's tip.  The journal gets the hand joints that "
              "reproduce where you left the arm."),
     "hand": ("hand touch FRAME [v x y z] | hand joints j1…j6 | hand bend v x y z — the person",
              "The simulated operator: touch a scene frame (scene lists them) with the physical "
@@ -99,7 +101,7 @@ HELP: dict[str, tuple[str, str]] = {
              "a line; Tab completes commands, macros, nodes, scene frames and files; Up/Down "
              "history; Ctrl-C cancels the line or a running motion; Ctrl-D on an empty line "
              "leaves; PageUp/PageDown scroll the tree.  In jog mode: x/X y/Y z/Z, a/A b/B c/C, "
-             "+/-, Enter, Ctrl-C."),
+             "f (frame), j (joints) and 1-6, +/-, Enter, Ctrl-C."),
 }
 HELP_ALIASES = {
     "nonrigid": "rigid", "independent": "rigid", "←": "stack", "<-": "stack", "↑": "stack",

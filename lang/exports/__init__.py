@@ -32,8 +32,10 @@ whole).  Bad input raises :class:`PtrRuntimeError` and writes nothing.
 """
 from __future__ import annotations
 
+import gc
 import os
 import re
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..ast import EXPORT_FORMATS
@@ -41,7 +43,7 @@ from ..errors import PtrRuntimeError
 from ..tree import Node, World
 from .frames import Frames, collect
 
-__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "dialect",
+__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "Written", "ExportWriteError", "dialect",
            "collect", "Frames"]
 
 FORMATS = EXPORT_FORMATS
@@ -82,6 +84,19 @@ def dialect(fmt: str) -> Dialect:
     return d
 
 
+@contextmanager
+def _no_gc():
+    """No garbage collection meanwhile: an export makes many objects and no cycles, and
+    every collection would walk the whole tree (at 10⁵ nodes it tripled the time)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def export_text(world: World, root: Node, fmt: str, units: str) -> str:
     """The structure at ``root`` as ``fmt`` text (sdf, urdf, directives)."""
     d = dialect(fmt)
@@ -89,22 +104,58 @@ def export_text(world: World, root: Node, fmt: str, units: str) -> str:
         raise PtrRuntimeError(f"a {d.name} export is a {d.description}, a folder and not text, "
                               "so it cannot be printed",
                               hint=f"give it a folder name to write: export {d.name} cell_{d.name}")
-    return d.generate(d.frames(world, root, units))
+    with _no_gc():
+        return d.generate(d.frames(world, root, units))
+
+
+class ExportWriteError(PtrRuntimeError):
+    """The export's file or folder could not be written (nothing was)."""
+
+
+class Written(int):
+    """What :func:`export_file` did: the number of frames written (it is that int), and
+    ``notes`` for the person from the file writer (as for ``save``)."""
+
+    notes: list
+
+    def __new__(cls, count: int, notes=()):
+        self = super().__new__(cls, count)
+        self.notes = list(notes or ())
+        return self
 
 
 def export_file(world: World, root: Node, fmt: str, path: str | os.PathLike, units: str,
-                **options) -> int:
-    """Write the structure at ``root`` as ``fmt`` to ``path``.  Returns the number of frames.
+                **options) -> Written:
+    """Write the structure at ``root`` as ``fmt`` to ``path``; returns the frames written.
 
-    OSError (the folder is missing, not writable …) propagates with nothing written."""
+    Every failure, a file that cannot be written included, is a :class:`PtrRuntimeError`,
+    and nothing has been written then."""
     d = dialect(fmt)
-    frames = d.frames(world, root, units)
-    if d.text:
-        from ..model_io import write_atomic
-        write_atomic(path, d.generate(frames))
-    else:
-        d.write(frames, Path(path), **options)
-    return len(frames)
+    with _no_gc():
+        frames = d.frames(world, root, units)
+        try:
+            if d.text:
+                from ..model_io import write_atomic
+                notes = write_atomic(path, d.generate(frames))
+            else:
+                notes = d.write(frames, Path(path), **options)
+        except _WRITE_ERRORS as e:
+            reason = getattr(e, "reason", None) or getattr(e, "strerror", None) or str(e)
+            raise ExportWriteError(f"cannot write {os.fspath(path)}: {reason}") from None
+    return Written(len(frames), notes if isinstance(notes, list) else ())
+
+
+def _write_errors() -> tuple:
+    errors: list = [OSError]
+    try:  # the file layer's own error, where there is one (lang/fileio)
+        from .. import fileio
+        errors.append(fileio.FileProblem)
+    except ImportError:
+        pass
+    return tuple(errors)
+
+
+_WRITE_ERRORS = _write_errors()
 
 
 def _dialects() -> dict[str, Dialect]:
