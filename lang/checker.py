@@ -449,7 +449,8 @@ class _Checker:
         A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
-        A.Print: _print, A.Show: _show, A.Export: _export, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Print: _print, A.Show: _show, A.Export: _export,
+        A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }
 

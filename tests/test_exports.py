@@ -538,6 +538,7 @@ def test_ptr_export_bad_input(tmp_path):
 def test_ptr_export_does_not_load_drake(tmp_path):
     w = memo_world()
     model_io.save(w, w.root, tmp_path / "m.json", "inches")
+    (tmp_path / "m.al").write_text(compile_al(w, w.root))
     code = ("import sys\n"
             "from pointing.runtime.cli import main\n"
             f"for fmt in ('sdf', 'urdf', 'directives'):\n"
@@ -545,6 +546,8 @@ def test_ptr_export_does_not_load_drake(tmp_path):
             f"{str(tmp_path)!r} + '/x.' + fmt]) == 0\n"
             f"assert main(['export', {str(tmp_path / 'm.json')!r}, '--to', 'tf', '-o', "
             f"{str(tmp_path / 'bag')!r}]) == 0\n"
+            f"assert main(['export', {str(tmp_path / 'm.al')!r}, '--to', 'urdf', '-o', "
+            f"{str(tmp_path / 'al.urdf')!r}]) == 0\n"
             "bad = [m for m in sys.modules if m.startswith(('pydrake', 'pointing.runtime.session'))]\n"
             "assert not bad, bad\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

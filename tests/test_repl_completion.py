@@ -28,6 +28,8 @@ def test_completion():
     assert set(_complete(view, "n:←br")) == {"bracket", "bracket.bore", "bracket.handle"}
     assert "grasp" in _complete(view, "a:←@gr") and "bolt.grasp" in _complete(view, "kill bolt.g")
     assert _complete(view, "set units c") == ["cm"]
+    assert _complete(view, "export ") == ["sdf", "urdf", "directives", "tf"]
+    assert _complete(view, "export d") == ["directives"] and "export" in _complete(view, "exp")
     assert "quit" in _complete(view, "q")
 
 

@@ -28,7 +28,8 @@ name against the format's rule all the same.
 ``export_text(world, root, fmt, units)`` returns the text of a text format;
 ``export_file(world, root, fmt, path, units)`` writes any format (text through
 :func:`pointing.lang.model_io.write_atomic`, the bag as a folder put in place
-whole).  Bad input raises :class:`PtrRuntimeError` and writes nothing.
+whole).  Bad input raises :class:`PtrRuntimeError` (a file or folder that cannot be
+written: :class:`ExportWriteError`) and writes nothing.
 """
 from __future__ import annotations
 
@@ -43,8 +44,8 @@ from ..errors import PtrRuntimeError
 from ..tree import Node, World
 from .frames import Frames, collect
 
-__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "Written", "ExportWriteError", "dialect",
-           "collect", "Frames"]
+__all__ = ["FORMATS", "DIALECTS", "Dialect", "export_text", "export_file", "Written",
+           "ExportWriteError", "dialect", "collect", "Frames"]
 
 FORMATS = EXPORT_FORMATS
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 from typing import Callable
 
+from pointing.lang.ast import EXPORT_FORMATS
 from pointing.runtime.repl.core import REPL_COMMANDS, View
 from pointing.runtime.repl.help import HELP
 from pointing.runtime.repl.highlight import PATH_WORDS, STATEMENT_WORDS, tokens
@@ -20,7 +21,8 @@ def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]
 
     class PtrCompleter(Completer):
         """Commands and macros at the start of a statement; nodes after @ | ← kill copy
-        show edit; scene frames after hand touch; files after save load al use."""
+        show edit; scene frames after hand touch; files after save load al use; formats, then
+        files, after export."""
 
         def get_completions(self, document, complete_event):
             before = document.text_before_cursor
@@ -60,6 +62,12 @@ def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]
                     yield from offer(("units", "noise", "seed", "speed"), "setting")
                 elif len(toks) == 2 and toks[1][1].lower() == "units":
                     yield from offer(("inches", "cm", "mm", "m"), "unit")
+                return
+            if first == "export":  # export FORMAT [FILE]
+                if len(toks) == 1:
+                    yield from offer(EXPORT_FORMATS, "export format")
+                elif len(toks) == 2:
+                    yield from paths.get_completions(Document(word, len(word)), complete_event)
                 return
             if first == "help" and len(toks) == 1:
                 yield from offer(sorted(HELP), "help")
