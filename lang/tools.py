@@ -1,7 +1,9 @@
 """The ``ptr check`` and ``ptr fmt`` commands (the CLI parses their arguments).
 
 ``ptr check FILE…``
-    Parses, expands macros and checks each file (:mod:`pointing.lang.checker`).
+    Parses, expands macros and checks each file (:mod:`pointing.lang.checker`):
+    every syntax error (the parse recovers at the next statement,
+    :mod:`pointing.lang.recover`), then the check's findings on what parsed.
     Every problem is written to standard output, rendered as
     ``file:line:col: error: message``, the source line, a caret and the macro
     call sites; then a summary line (``2 errors, 1 warning in 1 file``) goes to
