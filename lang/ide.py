@@ -483,7 +483,7 @@ def _context(an: Analysis, off: int) -> _Context:
         macro = next((m for m in doc.macros if m.offset == span.start), None)
         if macro is not None and not params:
             params = macro.params
-    local = toks[body_from:] if macro is not None or params or body_from else toks
+    local = toks[body_from:]          # a macro's body, or the whole statement
     cut = max((k for k, t in enumerate(local) if t.kind in ("sep", "newline")), default=-1)
     local = [t for t in local[cut + 1:] if t.kind != "newline"]
     in_header = body_from > len(toks)
