@@ -127,11 +127,19 @@ def assert_drake_reads(fmt: str, path: Path, expected: dict[str, Trans], model: 
     worst_p = worst_r = 0.0
     for name, X in expected.items():
         got = plant.GetFrameByName(name, instance).CalcPoseInWorld(ctx)
-        dp = float(np.abs(got.translation() - X.p).max())
-        dR = float(np.abs(got.rotation().matrix() - X.R).max())
-        worst_p, worst_r = max(worst_p, dp), max(worst_r, dR)
-    # 1e-9 m and 1e-9 rad (a matrix entry off by e is a rotation of about e)
-    assert worst_p <= 1e-9 and worst_r <= 1e-9, (fmt, worst_p, worst_r)
+        dp = float(np.linalg.norm(got.translation() - X.p))
+        worst_p, worst_r = max(worst_p, dp), max(worst_r, angle_between(got.rotation().matrix(), X.R))
+    assert worst_p <= 1e-9 and worst_r <= 1e-9, (fmt, worst_p, worst_r)  # metres, radians
+    # and each rotation to 1e-12 (a matrix entry)
+    for name, X in expected.items():
+        got = plant.GetFrameByName(name, instance).CalcPoseInWorld(ctx).rotation().matrix()
+        assert np.abs(got - X.R).max() <= 1e-12, (fmt, name)
+
+
+def angle_between(A: np.ndarray, B: np.ndarray) -> float:
+    """The angle of the rotation that takes B to A, in radians, accurate when it is small:
+    |A − B| (Frobenius) = |I − AᵀB| = 2√2·sin(θ/2)."""
+    return 2.0 * math.asin(min(1.0, float(np.linalg.norm(A - B)) / (2.0 * math.sqrt(2.0))))
 
 
 def composed_tf(transforms) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -153,7 +161,8 @@ def assert_tf_reads(path: Path, expected: dict[str, Trans]) -> None:
     assert set(got) == set(expected)
     for name, X in expected.items():
         R, p = got[name]
-        assert np.abs(p - X.p).max() <= 1e-9 and np.abs(R - X.R).max() <= 1e-9, name
+        assert np.linalg.norm(p - X.p) <= 1e-9 and angle_between(R, X.R) <= 1e-9, name
+        assert np.abs(R - X.R).max() <= 1e-12, name
 
 
 # -- golden files ------------------------------------------------------------------------
