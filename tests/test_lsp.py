@@ -6,15 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from lsprotocol import types as T   # pygls: the extra pointing[lsp], which the test extra installs
+from pygls.lsp.client import LanguageClient
+from pygls.uris import from_fs_path
 
-pytest.importorskip("pygls")  # the extra pointing[lsp]; the test extra installs it
-
-from lsprotocol import types as T  # noqa: E402
-from pygls.lsp.client import LanguageClient  # noqa: E402
-from pygls.uris import from_fs_path  # noqa: E402
-
-from pointing.lang.tools import cmd_check  # noqa: E402
+from pointing.lang.tools import cmd_check
 
 ROOT = Path(__file__).resolve().parent.parent
 LIB = ROOT / "programs" / "lib" / "teach.ptr"
