@@ -19,7 +19,7 @@ def main() -> None:
     import pointing.lang.checker  # noqa: F401  (imported by the command; not timed here)
     import pointing.runtime.session  # noqa: F401
     if "--no-arm" not in rest:
-        import pointing.runtime.arm  # noqa: F401
+        import pointing.runtime.arms.sim  # noqa: F401
     out, err = sys.stdout, sys.stderr
     devnull = open(os.devnull, "w", encoding="utf-8")
     tail = io.StringIO()
