@@ -9,8 +9,9 @@ measured.
 Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (start-up time of
 ``ptr check``/``fmt``/``run``), ``run`` (a whole ``ptr run``, statements per second), ``editor`` (editor and arithmetic
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
-``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
+``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``ik_fr3`` (the
+FR3's IK from far seeds beside Drake's plain IK), ``accuracy``
 (pointing accuracy of record×3 + construct beside theory).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy")
+GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "ik_fr3", "accuracy")

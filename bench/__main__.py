@@ -70,6 +70,9 @@ def _run_group(name: str, quick: bool, log):
     if name == "ik":
         from .ik_bench import ik
         return ik(quick, log), ""
+    if name == "ik_fr3":
+        from .ik_fr3 import ik_fr3
+        return ik_fr3(quick, log), ""
     if name == "accuracy":
         from .accuracy import accuracy
         return accuracy(quick, log), ""

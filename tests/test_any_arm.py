@@ -357,3 +357,26 @@ def test_a_pose_beyond_a_joint_limit_names_the_joint(tmp_path):
                                        r"-?0\.00\d°, outside its range 28\.648° … 166\.158°"):
         cell.move_to_pose(target)
     assert np.array_equal(cell.q, before)
+
+
+def test_session_motion_errors_change_nothing_with_the_fr3(cell):
+    r = session(cell)
+    r("hand touch fiducial; setfid; r:←world; m:←pointer")
+    for script, words in (("a:←t 0 0 0 500 0 0; amove", "unreachable"),
+                          ("a:←t 0 180 0 25 40 -12; amove", "collide"),
+                          ("hand joints 0 -45 0 -135 0 90 300", "outside its range")):
+        *setup, last = script.split("; ")
+        if setup:
+            r("; ".join(setup))
+        q, arm_xf = cell.q, r.node("arm").xf
+        stacks = {k: list(v) for k, v in r.s.stacks.items()}
+        e = r.fails(last)
+        assert words in e.message, e.message
+        assert "inches" in e.message or words != "unreachable"
+        assert np.array_equal(cell.q, q) and r.node("arm").xf == arm_xf
+        assert r.s.stacks == stacks
+
+
+def test_the_stanford_arm_has_its_own_flange():
+    with pytest.raises(ArmError, match="Stanford arm's flange is link6"):
+        SimulatedArm(arm=ArmSpec(None, flange="link5"))

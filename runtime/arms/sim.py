@@ -197,6 +197,9 @@ class SimulatedArm(Manipulator):
             mount = self._mount(plant, spec, scene)
             try:
                 if self._stanford:
+                    if spec.flange is not None and spec.flange != "link6":
+                        raise ArmError("the Stanford arm's flange is link6; a flange is named "
+                                       "only for another arm (--arm FILE)", "scene")
                     if not plant.HasModelInstanceNamed(ARM_MODEL):
                         # A scene without the arm: add it, welded where the scene mounts it.
                         (arm_model,) = parser.AddModels(str(models_path / "stanford_arm.sdf"))
