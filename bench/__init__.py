@@ -11,7 +11,8 @@ Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (star
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 ``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``ik_fr3`` (the
 FR3's IK from far seeds beside Drake's plain IK), ``accuracy``
-(pointing accuracy of record×3 + construct beside theory).
+(pointing accuracy of record×3 + construct beside theory), ``lsp`` (the language server's
+start-up and its diagnostics latency after an edit).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "ik_fr3", "accuracy")
+GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "ik_fr3", "accuracy", "lsp")
