@@ -1,13 +1,20 @@
-"""``ptr repl``: start a session, replay a journal, open a new one, choose the mode."""
+"""``ptr repl``: start a session, replay a journal, open a new one, choose the mode.
+
+On the full screen, statements run on one worker thread; the session is made,
+replayed and let go of on that same thread, because Drake's Meshcat (the 3-D
+view) may be called only from the thread that made it.
+"""
 from __future__ import annotations
 
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from pointing.lang.errors import PtrError
 from pointing.runtime import journal as J
 from pointing.runtime.repl.core import ReplCore
 from pointing.runtime.repl.pipe import run_pipe
+
 
 def _utf8(stream):
     enc = (getattr(stream, "encoding", None) or "").lower().replace("-", "")
@@ -47,6 +54,24 @@ def main(args) -> int:
     if pipe:
         _utf8(sys.stdin)
         _utf8(sys.stdout)
+    # Where the session lives: the main thread for pipe mode, one worker for the screen.
+    worker = None if pipe else ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+
+    def on_worker(fn, *a, **kw):
+        """Call ``fn`` on the thread the session lives on, and wait for it."""
+        return fn(*a, **kw) if worker is None else worker.submit(fn, *a, **kw).result()
+
+    made: dict = {}
+    try:
+        return _main(args, pipe, worker, on_worker, made)
+    finally:
+        if "session" in made:
+            on_worker(made["session"].close)   # the arm and the view go where they were made
+        if worker is not None:
+            worker.shutdown(wait=True)
+
+
+def _main(args, pipe: bool, worker, on_worker, made: dict) -> int:
     err = sys.stderr
     resume_text = None
     header = J.Header()
@@ -76,9 +101,10 @@ def main(args) -> int:
     if arm_words.get("arm") and Path(arm_words["arm"]).expanduser().is_file():
         arm_words["arm"] = str(Path(arm_words["arm"]).expanduser().resolve())
     try:
-        session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
-                               view=bool(getattr(args, "view", False)),
-                               arm_spec=None if no_arm else arm_spec(args, header))
+        session = made["session"] = on_worker(
+            make_session, no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
+            view=bool(getattr(args, "view", False)),
+            arm_spec=None if no_arm else arm_spec(args, header))
     except PtrError as e:
         print(e.render(), file=err)
         return 2
@@ -92,8 +118,8 @@ def main(args) -> int:
     replay_errors = 0
     replay_msgs: list[str] = []
     if resume_text is not None:
-        ran, replay_errors = core.replay(resume_text, str(args.resume),
-                                         lambda e: replay_msgs.append(e.render()))
+        ran, replay_errors = on_worker(core.replay, resume_text, str(args.resume),
+                                       lambda e: replay_msgs.append(e.render()))
         replay_msgs.append(f"resumed {args.resume}: {ran} statement{'s' if ran != 1 else ''} "
                            f"replayed" + (f", {replay_errors} failed" if replay_errors else ""))
         if torn:
@@ -135,7 +161,7 @@ def main(args) -> int:
                 print(m, file=err, flush=True)
             return run_pipe(core, sys.stdin, sys.stdout, err, errors=replay_errors)
         from pointing.runtime.repl.screen import Screen  # prompt_toolkit only for the screen
-        screen = Screen(core, history=_history())
+        screen = Screen(core, history=_history(), executor=worker)
         screen.note(where)
         for m in replay_msgs:
             screen.note(m)
