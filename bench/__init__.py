@@ -10,7 +10,8 @@ Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (star
 ``ptr check``/``fmt``/``run``), ``run`` (a whole ``ptr run``, statements per second), ``editor`` (editor and arithmetic
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 ``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
-(pointing accuracy of record×3 + construct beside theory).
+(pointing accuracy of record×3 + construct beside theory), ``franka`` (the live FR3 driver on
+franky-sim: a state read, a short motion).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy")
+GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy", "franka")

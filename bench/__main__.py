@@ -73,6 +73,9 @@ def _run_group(name: str, quick: bool, log):
     if name == "accuracy":
         from .accuracy import accuracy
         return accuracy(quick, log), ""
+    if name == "franka":
+        from .franka_bench import franka
+        return franka(quick, log), ""
     raise ValueError(name)
 
 

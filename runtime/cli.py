@@ -37,12 +37,18 @@ def _parser() -> argparse.ArgumentParser:
                        help="another folder to search for 'use' libraries")
         q.add_argument("--view", action="store_true",
                        help="show the workcell in 3-D (Drake's Meshcat, on localhost; prints the address)")
+        q.add_argument("--robot", metavar="franka:ADDRESS",
+                       help="drive a live Franka FR3 at ADDRESS through franky (pip install "
+                            "'pointing[franka]'); our FR3 model stands in the scene; see docs/robots.md")
 
     r = sub.add_parser("run", help="run a session script",
                        description="Run a .ptr session script. Stops at the first error "
                                    "(exit status 1) unless --keep-going.")
     r.add_argument("file", help="the script, or - for standard input")
     r.add_argument("--keep-going", action="store_true", help="report an error and go on")
+    r.add_argument("--allow-motion", action="store_true",
+                   help="with --robot: let the script move the live robot under computer control "
+                        "(amove, dmove); each motion is still announced, Ctrl-C stops it")
     r.add_argument("--al", metavar="OUT.al", help="write the final tree's AL declarations here")
     r.add_argument("--save", metavar="OUT.json", help="save the final tree (the whole model) here")
     r.add_argument("--export", action="append", default=[], metavar="FORMAT:FILE", type=_export_spec,
@@ -252,6 +258,46 @@ def _cmd_export(args) -> int:
     return 0
 
 
+def _live_arm(args, who: str):
+    """``--robot``: (the live arm, its 3-D view's address); (None, None) without --robot;
+    (False, None) after printing why it cannot be had."""
+    if not getattr(args, "robot", None):
+        return None, None
+    if args.no_arm:
+        print(f"{who}: --robot and --no-arm contradict each other", file=sys.stderr)
+        return False, None
+    from pointing.runtime.arms.base import ArmError
+    from pointing.runtime.arms.franka import connect
+    print(f"connecting to the robot ({args.robot})…", file=sys.stderr, flush=True)
+    try:
+        return connect(args.robot, scene=args.scene, arm_spec=_arm_spec_or_none(args),
+                       view=bool(args.view))
+    except ArmError as e:
+        print(f"{who}: {e}", file=sys.stderr)
+        return False, None
+
+
+def _arm_spec_or_none(args):
+    """The --arm options, where this version has them (they mount our FR3 model elsewhere)."""
+    fn = globals().get("arm_spec")
+    return fn(args) if fn is not None else None
+
+
+def drive_live(session, url: str | None, *, allow_motion: bool) -> None:
+    """Hook a session to a live robot for a script: ``free`` waits for Enter on the terminal;
+    a computer-made motion is announced and made only with ``allow_motion``."""
+    from pointing.runtime.arms.franka import terminal_wait
+    session.view_url = url
+    session.jog_hook = terminal_wait("guide the arm by hand (the guiding buttons at the flange), "
+                                     "then press Enter when it is there (stop arm)")
+
+    def announce(plan) -> bool:
+        print(f"moving: the robot will {plan.text} (Ctrl-C stops it)", file=sys.stderr,
+              flush=True)
+        return True
+    session.confirm = announce if allow_motion else None
+
+
 def _cmd_run(args) -> int:
     from pointing.lang.errors import PtrError
     from pointing.lang.tools import Unreadable, read_script
@@ -290,10 +336,14 @@ def _cmd_run(args) -> int:
     def on_error(e: PtrError) -> None:
         print(e.render(), file=sys.stderr, flush=True)
 
+    live, live_url = _live_arm(args, "ptr run")
+    if live is False:
+        return 2
     try:
-        session = Session(arm=None if args.no_arm else "default", scene=args.scene, out=out,
+        session = Session(arm=live if live is not None else None if args.no_arm else "default",
+                          scene=args.scene, out=out,
                           warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base,
-                          view=args.view and not args.no_arm)
+                          view=args.view and not args.no_arm and live is None)
     except PtrError as e:
         print(e.render(), file=sys.stderr)
         return 2
@@ -302,6 +352,8 @@ def _cmd_run(args) -> int:
             print(f"ptr run: cannot load the scene: {e}", file=sys.stderr)
             return 2
         raise
+    if live is not None:
+        drive_live(session, live_url, allow_motion=args.allow_motion)
     if session.view_url:
         print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
     errors = session.run_program(program, keep_going=args.keep_going, on_error=on_error)

@@ -16,7 +16,7 @@ import pytest
 from pointing.runtime.arms.base import ArmError
 from pointing.runtime.arms.franka import FrankaArm, is_loopback, parse_robot_spec
 
-from frankysim import START_Q, SimFR3
+from pointing.runtime.arms.frankysim import START_Q, SimFR3
 from fr3_standin import FR3StandIn
 
 TRACK = 3e-3      # rad: how close franky-sim's joints come to a target

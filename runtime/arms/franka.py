@@ -484,3 +484,48 @@ def _text(e: BaseException) -> str:
 
 def _angle(R: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0)))
+
+
+def connect(spec: str, *, scene: str | None = None, arm_spec=None, view: bool = False):
+    """``--robot franka:ADDRESS[,…]``: our model of the FR3 in the workcell (``scene``; the FR3,
+    or ``arm_spec`` to mount it elsewhere), then the robot.  Returns (FrankaArm, the 3-D view's
+    address or None).  ArmError for a bad spec, a missing franky, or no robot there."""
+    options = parse_robot_spec(spec)
+    import_franky()   # say so before Drake takes its time
+    from pointing.runtime.arms.sim import ArmSpec, SimulatedArm
+    if arm_spec is None:
+        arm_spec = ArmSpec("fr3")
+    meshcat = url = None
+    if view:
+        from pydrake.geometry import Meshcat
+        meshcat = Meshcat()
+        url = meshcat.web_url()
+    model = SimulatedArm(scene, arm=arm_spec, meshcat=meshcat)
+    arm = FrankaArm(model=model, **options)
+    if meshcat is not None:
+        arm.publish()
+    return arm, url
+
+
+def terminal_wait(prompt: str) -> Callable[[object, object], None]:
+    """A ``jog_hook`` for a script driving a live robot: ``free`` waits for Enter on the
+    terminal (the memo's "stop arm") while the person guides the arm."""
+    import sys
+
+    def wait(session, stmt) -> None:
+        from pointing.lang.errors import PtrRuntimeError
+        word = type(stmt).__name__.lower()
+        try:
+            tty = sys.stdin if sys.stdin.isatty() else open("/dev/tty", "r+", encoding="utf-8")
+        except OSError:
+            raise PtrRuntimeError(f"{word}: nobody can say when the arm is there (there is no "
+                                  "terminal)", hint="run the script from a terminal") from None
+        try:
+            print(f"{word}: {prompt}", file=sys.stderr, flush=True)
+            line = tty.readline()
+        finally:
+            if tty is not sys.stdin:
+                tty.close()
+        if not line:
+            raise PtrRuntimeError(f"{word}: the terminal closed before Enter (stop arm)")
+    return wait

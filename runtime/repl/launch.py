@@ -31,11 +31,17 @@ def _history():
 
 
 def make_session(*, no_arm: bool, scene: str | None, lib: list[str], base_dir: Path,
-                 view: bool = False):
+                 view: bool = False, robot: str | None = None):
     from pointing.runtime.session import Session
-    session = Session(arm=None if no_arm else "default", scene=scene,
-                      search_path=[Path(d) for d in lib], base_dir=base_dir,
-                      view=view and not no_arm)
+    live = url = None
+    if robot:   # --robot franka:ADDRESS: a live FR3, our model of it in the scene
+        from pointing.runtime.arms.franka import connect
+        live, url = connect(robot, scene=scene, view=view)
+    session = Session(arm=live if live is not None else None if no_arm else "default",
+                      scene=scene, search_path=[Path(d) for d in lib], base_dir=base_dir,
+                      view=view and not no_arm and live is None)
+    if live is not None:
+        session.view_url = url
     if session.view_url:
         print(f"the 3-D view is at {session.view_url}", file=sys.stderr, flush=True)
     return session
@@ -71,13 +77,15 @@ def main(args) -> int:
         print("starting the arm (Drake)…", flush=True)
     try:
         session = make_session(no_arm=no_arm, scene=scene, lib=lib, base_dir=base_dir,
-                               view=bool(getattr(args, "view", False)))
+                               view=bool(getattr(args, "view", False)),
+                               robot=getattr(args, "robot", None))
     except PtrError as e:
         print(e.render(), file=err)
         return 2
     except Exception as e:
         if type(e).__name__ == "ArmError":
-            print(f"ptr repl: cannot load the scene: {e}", file=err)
+            what = "" if e.kind == "connection" else "cannot load the scene: "
+            print(f"ptr repl: {what}{e}", file=err)
             return 2
         raise
     core = ReplCore(session, base_dir=base_dir)

@@ -1,4 +1,5 @@
-"""franky-sim, the FR3 simulator that speaks the libfranka protocol, as the robot in the tests.
+"""franky-sim, the FR3 simulator that speaks the libfranka protocol, as a robot to drive here:
+the tests' and the benchmarks' robot (it needs franky-sim, in the ``test`` extra).
 
 :class:`SimFR3` runs franky-sim's MuJoCo simulation server (``SimulationServer.run_async()``, its
 control loop in a thread) in a child process of its own, so that the test process's work never
@@ -46,6 +47,7 @@ class _Server:
         self._lock = threading.Lock()
         self._pending: np.ndarray | None = None
         self._applied = threading.Event()
+        self.steps = 0       # simulation steps so far (1 ms of simulated time each)
         self.sim.register_post_step_callback(self._apply)
         self.server.run_async()
         self.alive = True
@@ -53,6 +55,7 @@ class _Server:
     # -- the person ------------------------------------------------------------------------
     def _apply(self, _sim) -> None:
         """In the control loop, between steps: move the joints where the person put them."""
+        self.steps += 1
         with self._lock:
             q, self._pending = self._pending, None
         if q is None:
@@ -113,6 +116,8 @@ def _serve(conn, initial_q) -> None:
         try:
             if request == "q":
                 conn.send(("ok", server.q))
+            elif request == "steps":
+                conn.send(("ok", server.steps))
             elif request == "person":
                 server.person_moves_to(*args)
                 conn.send(("ok", None))
@@ -164,6 +169,11 @@ class SimFR3:
     def q(self) -> np.ndarray:
         """The simulated joints, as MuJoCo has them (the truth, not the wire's float32)."""
         return self._ask("q")
+
+    @property
+    def steps(self) -> int:
+        """Simulation steps so far (1 ms of simulated time each; the pace shows the load)."""
+        return self._ask("steps")
 
     def kill(self) -> None:
         """Stop the server at once (its sockets close; a client's next read times out)."""
