@@ -338,3 +338,60 @@ def test_a_killed_server_leaves_the_session_consistent_and_the_journal_whole(mod
             assert text in journal
     finally:
         sim.close()
+
+
+# -- the interpreter's screen with a live FR3 ---------------------------------------------------
+def test_the_screen_asks_enter_before_a_motion_and_free_is_hand_guiding(arm, sim, model, tmp_path):
+    from pointing.runtime import journal as J
+    from pointing.runtime.repl import ReplCore
+    from pointing.runtime.session import Session
+    from repl_support import drive
+
+    core = ReplCore(Session(arm=arm), journal=J.Journal.create(tmp_path / "j.ptr", J.Header()))
+    out = {}
+    q_guided = np.array(START_Q) + [0.1, 0.05, 0.0, 0.05, 0.0, 0.0, 0.0]
+
+    async def script(d):
+        try:
+            await steps(d)
+        except BaseException as e:   # drive() leaves the screen whatever happens: keep it
+            out["error"] = e
+
+    async def steps(d):
+        before = sim.q
+        d.inp.send_text("a:←v 0 0 -1; dmove\r")            # 1 inch down
+        await d.until(lambda: d.s.confirm == "motion")
+        out["asked"] = "".join(t for _, t in d.s._confirm_fragments())
+        d.inp.send_text("n")                                 # any key but Enter: no
+        await d.until(d.s.idle)
+        out["still"] = _still(sim, before)
+        out["declined"] = d.s.log_text()
+        d.inp.send_text("dmove\r")
+        await d.until(lambda: d.s.confirm == "motion")
+        d.inp.send_text("\r")                                # Enter: go
+        await d.until(d.s.idle, timeout=60)
+        out["moved"] = before - sim.q
+        d.inp.send_text("free\r")                            # the person guides it …
+        await d.until(lambda: d.s.jog is not None)
+        d.inp.send_text("Z")                                 # … the jog keys do nothing
+        await asyncio.sleep(0.2)
+        out["jog message"] = d.s.jog.message
+        sim.person_moves_to(q_guided, settle=0.3)
+        d.inp.send_text("\r")                                # … and Enter: "stop arm"
+        await d.until(d.s.idle, timeout=60)
+
+    import asyncio
+    drive(core, script)
+    if "error" in out:
+        raise out["error"]
+    assert "(1 inches, turning" in out["asked"] and "Enter: go" in out["asked"] and "10% speed" in out["asked"]
+    assert out["still"] and "declined: nothing moved" in "\n".join(out["declined"])
+    assert np.max(np.abs(out["moved"])) > 0.01
+    assert "live robot" in out["jog message"]
+    assert np.max(np.abs(arm.q - q_guided)) < 1e-4
+    arm_xf = core.session.world.abs_loc(core.session.node_arm).matrix()
+    assert np.max(np.abs(arm_xf[:3, 3] * INCH - model.arm_pose(arm.q)[:3, 3])) < 1e-6
+    core.journal.close()
+    journal = (tmp_path / "j.ptr").read_text()
+    assert "# the person guided the robot to joints" in journal and "\nfree" in journal
+    assert "hand joints" not in journal

@@ -94,6 +94,7 @@ class Screen:
         self.busy = False
         self.confirm: str | None = None     # "quit" or "motion": a question on the screen
         self._motion: tuple | None = None   # (plan, event, answer) while a motion is asked about
+        self._closed = False
         if s.has_arm:
             s.confirm = self._confirm_motion  # a live arm's motions wait for Enter here
         self.accepted = 0
@@ -338,7 +339,7 @@ class Screen:
         def _(event):
             self._answer_motion(False)
 
-        @kb.add(Keys.Any, filter=confirming)
+        @kb.add(Keys.Any, filter=quitting)
         def _(event):
             pass
 
@@ -460,7 +461,7 @@ class Screen:
 
     def _confirm_motion(self, plan) -> bool:
         """The session's confirm (on the worker thread): ask on the screen, wait for the key."""
-        if self.loop is None or self.app.is_done or self.cancel.is_set():
+        if self.loop is None or self._closed or self.app.is_done or self.cancel.is_set():
             return False
         done = threading.Event()
         answer: list[bool] = []
@@ -472,7 +473,7 @@ class Screen:
             self.app.invalidate()
         self.loop.call_soon_threadsafe(ask)
         while not done.wait(0.1):
-            if self.app.is_done:
+            if self._closed or self.app.is_done:
                 return False
         return bool(answer and answer[0])
 
@@ -527,6 +528,7 @@ class Screen:
         try:
             result = await self.app.run_async()
         finally:
+            self._closed = True       # a motion still being asked about is refused
             self.jogger.abandon()
             self.executor.shutdown(wait=True)
         return result if isinstance(result, int) else 0
