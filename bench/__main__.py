@@ -67,9 +67,15 @@ def _run_group(name: str, quick: bool, log):
     if name == "models":
         from .models_bench import models
         return models(quick, log), ""
+    if name == "exports":
+        from .export_bench import exports_bench
+        return exports_bench(quick, log), ""
     if name == "ik":
         from .ik_bench import ik
         return ik(quick, log), ""
+    if name == "lsp":
+        from .lsp_bench import lsp
+        return lsp(quick, log), ""
     if name == "accuracy":
         from .accuracy import accuracy
         return accuracy(quick, log), ""

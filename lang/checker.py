@@ -384,8 +384,9 @@ class _Checker:
         self.state.queue.append(("hand touch", st.pos, st.via, self.anchor))
 
     def _hand_joints(self, st: A.HandJoints) -> None:
-        if len(st.values) != 6:
-            raise _Fail(f"hand joints takes six numbers (θ1 θ2 d3 θ4 θ5 θ6), got {len(st.values)}")
+        if len(st.values) not in (6, 7):
+            raise _Fail("hand joints takes one number per joint of the arm: six (θ1 θ2 d3 θ4 "
+                        f"θ5 θ6 for the Stanford arm) or seven, got {len(st.values)}")
         for a in st.values:
             self._atom(a)
         self.state.queue.append(("hand joints", st.pos, st.via, self.anchor))
@@ -448,7 +449,8 @@ class _Checker:
         A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
-        A.Print: _print, A.Show: _show, A.Export: _export, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Print: _print, A.Show: _show, A.Export: _export,
+        A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }
 

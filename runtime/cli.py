@@ -31,6 +31,19 @@ def _parser() -> argparse.ArgumentParser:
 
     def arm_opts(q):
         q.add_argument("--scene", metavar="FILE", help="load this scene instead of the default workstation")
+        q.add_argument("--arm", metavar="FILE",
+                       help="the arm in the simulated workcell: a URDF or SDFormat robot "
+                            "description, or fr3 (the shipped Franka FR3) or stanford (the "
+                            "default); see docs/scene.md")
+        q.add_argument("--arm-flange", metavar="LINK",
+                       help="the link or frame of --arm's robot that is ARM (default: the tip "
+                            "link of its chain)")
+        q.add_argument("--arm-base", metavar="'X Y Z [R P Y]'",
+                       help="the arm's root link in the world, metres and degrees (default: the "
+                            "scene's arm_mount frame)")
+        q.add_argument("--arm-pointer", metavar="'X Y Z [R P Y]'",
+                       help="the pointer's mount in ARM's frame, metres and degrees (default: "
+                            "on ARM's origin along its +z)")
         q.add_argument("--no-arm", action="store_true",
                        help="run without the arm (no Drake): editor and arithmetic only")
         q.add_argument("-I", "--lib", action="append", default=[], metavar="DIR",
@@ -171,6 +184,19 @@ def _cmd_lsp() -> int:
     return lsp_main()
 
 
+def arm_spec(args, header=None):
+    """The ArmSpec the --arm options (else a journal header's) ask for; None for the default.
+    Raises ArmError for a malformed pose."""
+    words = {k: getattr(args, k, None) for k in ("arm", "arm_flange", "arm_base", "arm_pointer")}
+    if not any(words.values()) and header is not None:
+        words = dict(header.arm)
+    if not any(words.values()):
+        return None
+    from pointing.runtime.arms.sim import ArmSpec
+    return ArmSpec.from_options(words.get("arm"), words.get("arm_flange"), words.get("arm_base"),
+                                words.get("arm_pointer"))
+
+
 def _cmd_al(args) -> int:
     from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
@@ -235,9 +261,11 @@ def _cmd_export(args) -> int:
         if args.output:
             try:
                 count = exports.export_file(world, root, args.to, args.output, units)
-            except OSError as e:
-                print(f"ptr export: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+            except exports.ExportWriteError as e:
+                print(f"ptr export: {e.message}", file=sys.stderr)
                 return 2
+            for note in count.notes:
+                print(f"ptr export: note: {note}", file=sys.stderr)
             print(f"ptr export: wrote {exports.dialect(args.to).description} ({count} frame"
                   f"{'s' if count != 1 else ''}) to {args.output}", file=sys.stderr)
             return 0
@@ -270,17 +298,11 @@ def _live_arm(args, who: str):
     from pointing.runtime.arms.franka import connect
     print(f"connecting to the robot ({args.robot})…", file=sys.stderr, flush=True)
     try:
-        return connect(args.robot, scene=args.scene, arm_spec=_arm_spec_or_none(args),
+        return connect(args.robot, scene=args.scene, arm_spec=arm_spec(args),
                        view=bool(args.view))
     except ArmError as e:
         print(f"{who}: {e}", file=sys.stderr)
         return False, None
-
-
-def _arm_spec_or_none(args):
-    """The --arm options, where this version has them (they mount our FR3 model elsewhere)."""
-    fn = globals().get("arm_spec")
-    return fn(args) if fn is not None else None
 
 
 def drive_live(session, url: str | None, *, allow_motion: bool) -> None:
@@ -341,7 +363,7 @@ def _cmd_run(args) -> int:
         return 2
     try:
         session = Session(arm=live if live is not None else None if args.no_arm else "default",
-                          scene=args.scene, out=out,
+                          scene=args.scene, out=out, arm_spec=arm_spec(args),
                           warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base,
                           view=args.view and not args.no_arm and live is None)
     except PtrError as e:

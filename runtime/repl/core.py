@@ -158,10 +158,10 @@ def _spec_text(spec) -> str:
     raise PtrRuntimeError(f"edit takes a node, not ${getattr(spec, 'name', '?').lower()}")
 
 
-def _joint_text(q, metres: float) -> str:
-    vals = [math.degrees(float(v)) for v in q]
-    vals[2] = float(q[2]) / metres
-    return " ".join(fmt_number(v) for v in vals)
+def _joint_text(q, metres: float, kinds) -> str:
+    """Joints as ``hand joints`` takes them: degrees, and lengths for prismatic joints."""
+    return " ".join(fmt_number(float(v) / metres if k == "prismatic" else math.degrees(float(v)))
+                    for v, k in zip(q, kinds))
 
 
 def _degrees_text(q) -> str:
@@ -368,7 +368,8 @@ class ReplCore:
                 lines.append(f"# the person guided the robot to joints {_degrees_text(q)}° for "
                              f"the {word} below")
                 continue
-            lines.append(f"hand joints {_joint_text(q, m)}  # where the person left the arm "
+            lines.append(f"hand joints {_joint_text(q, m, self.session.arm.joint_kinds)}  "
+                         f"# where the person left the arm "
                          f"(jog), for the {word} below")
         if isinstance(stmt, A.Edit):
             lines += self._edit_journal(stmt, text)
@@ -421,7 +422,8 @@ class ReplCore:
                     q = next(jogs, None)
                     if q is None:  # pragma: no cover - the same expansion ran
                         return None
-                    out.append(f"hand joints {_joint_text(q, metres)}  # where the person "
+                    kinds = self.session.arm.joint_kinds
+                    out.append(f"hand joints {_joint_text(q, metres, kinds)}  # where the person "
                                f"left the arm (jog)")
             try:
                 out.append(format_statement(p))
@@ -462,18 +464,17 @@ class ReplCore:
         lines = ["# the arm moved during a statement that failed; these put it where it was left"]
         queued = list(s.queue)  # as the failed statement left it (restored)
         lines += ["free  # carry out a queued hand action, as the failed statement did"] * len(queued)
-        lines += [f"hand joints {_joint_text(q1, m)}", "free"]
+        lines += [f"hand joints {_joint_text(q1, m, s.arm.joint_kinds)}", "free"]
         for act in queued:
             lines.append(self._action_text(act, m))
         self._write(lines)
 
-    @staticmethod
-    def _action_text(act, metres: float) -> str:
+    def _action_text(self, act, metres: float) -> str:
         if act.kind == "touch":
             off = np.asarray(act.offset_m if act.offset_m is not None else np.zeros(3)) / metres
             tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off)
             return f"hand touch {act.frame}{tail}"
-        return f"hand joints {_joint_text(act.q, metres)}"
+        return f"hand joints {_joint_text(act.q, metres, self.session.arm.joint_kinds)}"
 
     # -- feeding lines ---------------------------------------------------------
     def feed_line(self, feeder: "Feeder", line: str, on_error: Callable[[PtrError], None], *,
@@ -524,14 +525,17 @@ class ReplCore:
 
     # -- the regions -----------------------------------------------------------
     def view(self) -> View:
+        """What the screen draws, now.  It never raises: a region that cannot be drawn (a
+        bug, or a value that cannot be typed out) says so in its place, and the screen
+        keeps refreshing."""
         from pointing.runtime.display import arithmetic_region, tree_lines
         s = self.session
         rows = []
         n_line = 0
         try:
             lines = tree_lines(s)
-        except PtrError:  # pragma: no cover - T: always points somewhere
-            lines = []
+        except Exception as e:
+            lines = [("", _cannot_draw("the tree", e))]
         for i, (lab, text) in enumerate(lines):
             m = _TREE_TEXT.match(text)
             indent, mark, name, rest = m.groups() if m else ("", "", text, "")
@@ -539,6 +543,16 @@ class ReplCore:
             if is_n:
                 n_line = i
             rows.append((lab, indent, mark, name, rest, is_n))
+        try:
+            arith = tuple(arithmetic_region(s))
+        except Exception as e:
+            arith = (_cannot_draw("the stacks", e),)
+        try:
+            return self._view(s, tuple(rows), n_line, arith)
+        except Exception as e:  # pragma: no cover - names, units and joints are plain data
+            return View(tuple(rows), n_line, arith + (_cannot_draw("the status", e),))
+
+    def _view(self, s, rows: tuple, n_line: int, arith: tuple) -> View:
         names = set()
         w = s.world
         for node, _ in w.walk(w.root):
@@ -548,11 +562,28 @@ class ReplCore:
         joints = ""
         if s.has_arm:
             q = s.arm.q
-            u = s.joints_user(q)
-            joints = (f"θ1 {u[0]:.2f}  θ2 {u[1]:.2f}  d3 {u[2]:.3f}  θ4 {u[3]:.2f}  "
-                      f"θ5 {u[4]:.2f}  θ6 {u[5]:.2f}")
-        return View(tuple(rows), n_line, tuple(arithmetic_region(s)), s.units, s.dirty,
-                    len(s.queue), tuple(sorted(names)),
+            kinds = joint_kinds(s.arm)
+            joints = "  ".join(
+                f"{lab} {float(v) / s.metres:.3f}" if kind == "prismatic" else
+                f"{lab} {math.degrees(float(v)):.2f}"
+                for lab, kind, v in zip(joint_labels(s.arm), kinds, q))
+        return View(rows, n_line, arith, s.units, s.dirty, len(s.queue), tuple(sorted(names)),
                     tuple(n.lower() for n in s.table.names()), joints)
 
 
+def _cannot_draw(what: str, e: Exception) -> str:
+    return f"({what} cannot be drawn: {type(e).__name__}: {str(e)[:200]})"
+
+
+def joint_kinds(arm) -> tuple[str, ...]:
+    """``revolute``/``prismatic`` per joint (the Stanford arm's d3 is prismatic)."""
+    return tuple(arm.joint_kinds)
+
+
+def joint_labels(arm) -> list[str]:
+    """θ1 θ2 d3 θ4 θ5 θ6 for the Stanford arm; θ1 … θN (dN if prismatic) for another."""
+    n = len(arm.q)
+    kinds = joint_kinds(arm)
+    if n == 6 and kinds[2] == "prismatic":
+        return ["θ1", "θ2", "d3", "θ4", "θ5", "θ6"]
+    return [("d" if k == "prismatic" else "θ") + str(i + 1) for i, k in enumerate(kinds)]
