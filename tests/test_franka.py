@@ -17,7 +17,6 @@ from pointing.runtime.arms.base import ArmError
 from pointing.runtime.arms.franka import FrankaArm, is_loopback, parse_robot_spec
 
 from pointing.runtime.arms.frankysim import START_Q, SimFR3
-from fr3_standin import FR3StandIn
 
 TRACK = 3e-3      # rad: how close franky-sim's joints come to a target
 REACH = 2e-3      # m: what that allows at the flange, about 0.8 m out from the base
@@ -26,7 +25,9 @@ STILL = 2e-4      # rad: a robot that did not move (the idle hold sags under gra
 
 @pytest.fixture(scope="module")
 def model():
-    return FR3StandIn()
+    """Our FR3 (runtime/models/fr3.urdf, ARM its flange link8) in the default workstation."""
+    from pointing.runtime.arms.sim import ArmSpec, SimulatedArm
+    return SimulatedArm(arm=ArmSpec("fr3"))
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +40,6 @@ def sim():
 @pytest.fixture
 def arm(sim, model):
     sim.person_moves_to(START_Q, settle=0.5)
-    model.blocked = None
     a = FrankaArm(sim.host, model)
     yield a
     a.close()
@@ -141,9 +141,10 @@ def test_a_refused_motion_never_moves_the_robot(arm, sim, model, how):
         elif how == "unreachable":
             target[:3, 3] += [3.0, 0.0, 0.0]
             arm.move_to_pose(target, confirm=lambda p: True)
-        else:
-            model.blocked = lambda q: q[1] > before[1] + 0.01 or q[1] < before[1] - 0.01
-            arm.move_to_pose(target, confirm=lambda p: True)
+        else:   # joint 2 forward far enough puts the wrist into the table
+            q = np.array(START_Q)
+            q[1] = 1.4
+            arm.move_to_joints(q, confirm=lambda p: True)
     assert e.value.kind == {"no confirmation": "refused", "declined": "refused",
                             "unreachable": "unreachable", "collision": "collision"}[how]
     assert _still(sim, before)
@@ -250,12 +251,7 @@ def test_free_record_three_times_and_construct_give_the_true_frame(arm, sim, mod
     F = _frame(model.base_pose[:3, 3] + [0.45, -0.05, 0.10], 25.0)
     d = 4 * INCH
     points = [F[:3, 3], F[:3, 3] + d * F[:3, 2], F[:3, 3] + d * F[:3, 0]]
-    seed = np.array(START_Q)
-    touches = []
-    for p in points:
-        q = model.solve_ik(model.touch_flange_pose(p), seed)
-        touches.append(q)
-        seed = q
+    touches = [model.touch_q(p) for p in points]      # as the simulated person would hold it
     todo = list(touches)
     s, out = _session(arm, person=lambda: sim.person_moves_to(todo.pop(0), settle=0.3))
     assert _run(s, "record; record; record; a:construct") == []
@@ -296,7 +292,7 @@ def test_a_script_without_allow_motion_is_refused_and_says_how(arm, sim):
 
 def test_hand_actions_are_refused_on_a_live_robot(arm, sim):
     s, out = _session(arm)
-    for stmt in ("hand touch fiducial", "hand joints 0 10 20 -90 0 90", "hand bend v 0 0 6"):
+    for stmt in ("hand touch fiducial", "hand joints 0 10 20 -90 0 90 45", "hand bend v 0 0 6"):
         errors = _run(s, stmt)
         assert errors and "live robot" in errors[0].message, stmt
     assert s.queue == []
@@ -395,3 +391,56 @@ def test_the_screen_asks_enter_before_a_motion_and_free_is_hand_guiding(arm, sim
     journal = (tmp_path / "j.ptr").read_text()
     assert "# the person guided the robot to joints" in journal and "\nfree" in journal
     assert "hand joints" not in journal
+
+
+# -- ptr run --robot ----------------------------------------------------------------------------
+def _ptr(*args, stdin_text=None, timeout=240):
+    import subprocess
+    import sys
+    code = ("import sys; from pointing.runtime.cli import main; sys.exit(main(sys.argv[1:]))")
+    return subprocess.run([sys.executable, "-c", code, *args], input=stdin_text,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_ptr_run_refuses_motion_without_allow_motion_and_moves_with_it(sim, tmp_path):
+    sim.person_moves_to(START_Q, settle=0.5)
+    script = tmp_path / "down.ptr"
+    script.write_text("set speed 0.3\na:←v 0 0 -1\ndmove\nprint 7\n", encoding="utf-8")
+    before = sim.q
+    r = _ptr("run", str(script), "--robot", f"franka:{sim.host}")
+    assert r.returncode == 1, r.stderr
+    assert "needs confirmation; nothing moved" in r.stderr and "--allow-motion" in r.stderr
+    assert "7" not in r.stdout.split()
+    assert _still(sim, before)
+    r = _ptr("run", str(script), "--robot", f"franka:{sim.host}", "--allow-motion")
+    assert r.returncode == 0, r.stderr
+    assert "moving: the robot will move the FR3's flange" in r.stderr and "30% speed" in r.stderr
+    assert r.stdout.split() == ["7"]
+    assert np.max(np.abs(sim.q - before)) > 0.005
+
+
+def test_ptr_robot_errors_are_clear(model):
+    import socket
+    for n in range(2, 255):
+        host = f"127.0.2.{n}"
+        with socket.socket() as s:
+            if s.connect_ex((host, 1337)) != 0:
+                break
+    r = _ptr("run", "-", "--robot", f"franka:{host}", stdin_text="print 1\n")
+    assert r.returncode == 2 and f"cannot connect to the FR3 at {host}" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _ptr("run", "-", "--robot", "kuka:1.2.3.4", stdin_text="print 1\n")
+    assert r.returncode == 2 and "franka:ADDRESS" in r.stderr and "Traceback" not in r.stderr
+    r = _ptr("run", "-", "--robot", "franka:1.2.3.4", "--no-arm", stdin_text="print 1\n")
+    assert r.returncode == 2 and "contradict" in r.stderr
+
+
+def test_without_franky_the_error_names_the_extra():
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['franky'] = None\n"
+            "from pointing.runtime.cli import main; sys.exit(main(sys.argv[1:]))")
+    r = subprocess.run([sys.executable, "-c", code, "run", "-", "--robot", "franka:127.0.0.9"],
+                       input="print 1\n", capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "pip install 'pointing[franka]'" in r.stderr and "Traceback" not in r.stderr

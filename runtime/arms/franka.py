@@ -495,6 +495,9 @@ def connect(spec: str, *, scene: str | None = None, arm_spec=None, view: bool = 
     from pointing.runtime.arms.sim import ArmSpec, SimulatedArm
     if arm_spec is None:
         arm_spec = ArmSpec("fr3")
+    elif arm_spec.is_stanford:   # --arm-base/--arm-pointer alone: they place our FR3
+        import dataclasses
+        arm_spec = dataclasses.replace(arm_spec, file="fr3")
     meshcat = url = None
     if view:
         from pydrake.geometry import Meshcat
