@@ -12,8 +12,9 @@ statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 ``al`` (AL compilation), ``exports`` (sdf, urdf, directives and tf exports), ``ik`` (inverse
 kinematics beside Drake's SNOPT), ``ik_fr3`` (the FR3's IK from far seeds beside Drake's plain
 IK), ``accuracy`` (pointing accuracy of record×3 + construct beside theory), ``lsp`` (the
-language server's start-up and its diagnostics latency after an edit).
+language server's start-up and its diagnostics latency after an edit), ``franka`` (the live FR3
+driver on franky-sim: a state read, a short motion).
 """
 
 GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "ik_fr3",
-          "accuracy", "lsp")
+          "accuracy", "lsp", "franka")
