@@ -260,6 +260,10 @@ class Trans:
                     break
         else:
             w, th, ph = round(w, digits), round(th, digits), round(ph, digits)
+            if th == 0.0 and w != 0.0:  # θ rounds to 0: R ≈ Rz(w + φ), typed with w = 0
+                w, ph = 0.0, round(_canon_angle(w + ph), digits)
+            elif th == 180.0 and w != 0.0:  # R ≈ Ry(180) Rz(φ − w)
+                w, ph = 0.0, round(_canon_angle(ph - w), digits)
         w, ph = _canon_angle(w), _canon_angle(ph)
         nums = (w, th, ph, *self.p)
         return "T " + " ".join(fmt_number(c, digits) for c in nums)

@@ -270,7 +270,7 @@ class Session:
         part of what the statement did (unlike a motion, it can be put back)."""
         tip0, self._tip0 = self._tip0, None
         if tip0 is not None:
-            self.arm.bend(tip0)
+            self.arm.bend(tip0, check=False)  # the shape it had, wherever the arm is now
 
     def _snapshot(self) -> _Snapshot:
         return _Snapshot({k: list(v) for k, v in self.cursors.items()},

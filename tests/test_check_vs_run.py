@@ -31,7 +31,9 @@ def test_checker_and_interpreter_fail_on_the_same_statements(stmts):
     assert checked == ran, (text, checked, ran)
 
 
-ARM_STATEMENTS = ["hand touch bracket", "hand touch beam::bore v 0 0 1", "free", "record",
+# (beam::bore's +z runs into the solid beam: v 0 0 -1 is a point 1 inch out from its end face;
+# the pointer's shaft cannot follow the tip into a part since issue 15)
+ARM_STATEMENTS = ["hand touch bracket", "hand touch beam::bore v 0 0 -1", "free", "record",
                   "setfid", "hand touch fiducial", "a:←arm", "dpart", "construct", "a:↑",
                   "hand joints 0 70 21.6 -90 -110 0", "joy", "edit a:"]
 

@@ -26,12 +26,22 @@ def true_frame(r, name) -> Trans:
     return r.s._to_trans(r.s.arm.frame_pose(name))
 
 
+# Frames whose +z runs into a part or the table: since issue 15 the pointer's shaft cannot
+# follow the tip in, so the person points 2 in back out along -z and at a point on the part
+# (this z along the frame), and the constructed frame is turned back over about x.
+INTO = {"bracket::bore": -0.5, "bracket::handle": 0, "beam::bore": 0}
+
+
 @pytest.mark.parametrize("frame", FRAMES)
 def test_three_pointings_give_the_true_frame(arm, frame):
     r = session(arm)
     r("hand bend v 0.7 -0.4 5.6; hand touch fiducial; setfid")
-    r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
-      f"hand touch {frame} v 2 0 0; record; construct")
+    if frame in INTO:
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 -2; record; "
+          f"hand touch {frame} v 2 0 {INTO[frame]}; record; construct; a:←t 90 180 -90 0 0 0; *")
+    else:
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
+          f"hand touch {frame} v 2 0 0; record; construct")
     dp, da = distance(r.top("A"), true_frame(r, frame))
     assert dp < 1e-6 and da < 1e-4, (dp, da)
 
@@ -41,7 +51,8 @@ def test_bend_without_setfid_is_off_by_the_bend(arm):
     r("hand touch bracket; record")
     good = r.top("A").v.copy()
     assert np.allclose(good, true_frame(r, "bracket").p, atol=1e-6)
-    r("hand bend v 0.5 0.3 6; hand touch bracket; record")
+    arm.person_moves_to(arm.home_q)  # lift the pointer off the plate's corner to bend it:
+    r("hand bend v 0.5 0.3 6; hand touch bracket; record")  # bent there, it would enter the plate
     off = np.linalg.norm(r.top("A").v - good)
     assert abs(off - np.hypot(0.5, 0.3)) < 1e-6  # the POINTER model is off by the bend
     r("hand touch fiducial; setfid; hand touch bracket; record")

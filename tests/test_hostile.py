@@ -501,3 +501,55 @@ def test_invalid_utf8_is_journalled_byte_for_byte(tmp_path):
     p = _repl(["--resume", str(j)], b"show\n", tmp_path)
     assert b"3 statements replayed" in p.stderr
     assert b"-B at" in p.stdout and b"-C at" in p.stdout
+
+
+# -- the pointer's collision shape ------------------------------------------------------------
+def _sim_run():
+    arm = _SIM[0] if _SIM else None
+    if arm is None:
+        from pointing.runtime.arms.sim import SimulatedArm
+        arm = SimulatedArm()
+        _SIM.append(arm)
+    arm.person_moves_to(arm.home_q)
+    arm.bend(np.array([0.0, 0.0, 6 * 0.0254]))
+    return Run(arm=arm)
+
+
+_SIM: list = []
+
+
+def test_the_shaft_cannot_be_driven_into_the_table():
+    r = _sim_run()
+    r("hand touch bracket; free")   # the tip itself touches
+    before = state(r)
+    q = r.s.arm.q
+    e = r.fails("dz -3")
+    assert "the pointer's shaft" in e.message and "table" in e.message
+    assert np.array_equal(r.s.arm.q, q) and state(r) == before
+    r("dz -0.2")  # the last centimetre of the wire is the tip: it may press on the part
+
+
+def test_a_dmove_cannot_drive_the_shaft_through_the_beam():
+    r = _sim_run()
+    r("hand touch beam v 12 -1 4; free")
+    e = r.fails("dy 5")
+    assert "the pointer's shaft" in e.message and "beam" in e.message
+
+
+def test_a_touch_whose_shaft_would_enter_a_part_is_refused():
+    r = _sim_run()
+    e = r.fails("hand touch bracket::bore v 0 0 2; free")  # 2 in down into the table
+    assert "the pointer's shaft" in e.message and "table" in e.message
+
+
+def test_a_bend_that_would_put_the_shaft_through_a_part_is_refused_and_the_shaft_follows_a_bend():
+    r = _sim_run()
+    r("hand touch bracket; free")
+    tip = r.s.arm.tip_offset.copy()
+    e = r.fails("hand bend v 0 0 7")
+    assert "shaft would pass through" in e.message and "bracket" in e.message
+    assert np.array_equal(r.s.arm.tip_offset, tip)
+    r.s.arm.person_moves_to(r.s.arm.home_q)
+    r("hand bend v 3 0 4")                      # bent sideways, it is still clear up here
+    assert not r.s.arm.collision_pairs()
+    r("hand bend v 0 0 6")

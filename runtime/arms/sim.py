@@ -49,6 +49,13 @@ LINK_LABELS = {
 
 #: The bendy pointer as built: 6 in of coat-hanger wire straight along z of ARM's frame.
 NOMINAL_TIP_OFFSET = np.array([0.0, 0.0, 6 * INCH])
+#: The pointer's collision shape: a capsule round the wire, from where it leaves the pointer
+#: block (SHAFT_ROOT, ARM's frame) straight to the tip as bent, less the last TIP_FREE, which
+#: may touch (that is what pointing is).  Everything else of it may not pass through a part.
+SHAFT_ROOT = np.array([0.0, 0.0, 0.02])
+SHAFT_RADIUS = 0.0015
+TIP_FREE = 0.01
+SHAFT_LABEL = "the pointer's shaft"
 #: Where the default workstation welds the arm base (DH frame 0), world axes.
 DEFAULT_BASE_POSITION = np.array([25 * INCH, 22 * INCH, 0.0])
 
@@ -114,7 +121,9 @@ class SimulatedArm(Manipulator):
                         raise ArmError(f"cannot load scene {scene}: its model {ARM_MODEL!r} is "
                                        f"not the Stanford arm (it has no {name!r}); include "
                                        "package://pointing/stanford_arm.sdf", "scene")
+                self._shaft_id = self._register_shaft(plant, arm)
                 plant.Finalize()
+                self._shaft_mount = self._mount_shaft(plant, arm, self._shaft_id)
             except ArmError:
                 raise
             except Exception as exc:  # Drake raises RuntimeError with the parser's diagnostic
@@ -146,6 +155,7 @@ class SimulatedArm(Manipulator):
         self._lower = np.array(plant.GetPositionLowerLimits(), dtype=float)
         self._upper = np.array(plant.GetPositionUpperLimits(), dtype=float)
         self._tip_offset = NOMINAL_TIP_OFFSET.copy()
+        self._shape_shaft(self._tip_offset)
         self._rng = np.random.default_rng(0)
         self._frames = self._collect_scene_frames()
         self._check_arm_model()
@@ -246,13 +256,68 @@ class SimulatedArm(Manipulator):
         """The physical pointer tip in ARM's frame."""
         return self._tip_offset.copy()
 
-    def bend(self, offset) -> None:
-        """The person bends the pointer: its physical tip is now at `offset` in ARM's frame."""
+    def bend(self, offset, check: bool = True) -> None:
+        """The person bends the pointer: its physical tip is now at `offset` in ARM's frame.
+        The shaft follows the bend; one that would pass through a part is refused (unless
+        not `check`: putting back the shape a failed statement bent)."""
         offset = as_vector(offset, 3, "the pointer tip offset")
         if np.linalg.norm(offset) > 1.0:
             raise ArmError(f"a pointer {self.length_text(np.linalg.norm(offset))} long is not "
                            f"a bendy pointer (at most {self.length_text(1.0)})", "input")
+        old = self._tip_offset
+        self._shape_shaft(offset)
+        if check:
+            hits = [pair for pair in self.collision_pairs() if SHAFT_LABEL in pair]
+            if hits:
+                self._shape_shaft(old)
+                parts = ", ".join(b if a == SHAFT_LABEL else a for a, b in hits)
+                raise ArmError(f"the pointer cannot be bent so here: its shaft would pass "
+                               f"through {parts}", "collision")
         self._tip_offset = offset
+
+    @staticmethod
+    def _register_shaft(plant, arm):
+        """The pointer's collision geometry on ARM's link (shaped by `_shape_shaft`)."""
+        from pydrake.geometry import Capsule
+        from pydrake.math import RigidTransform
+        from pydrake.multibody.plant import CoulombFriction
+        body = plant.GetFrameByName("link6", arm).body()
+        return plant.RegisterCollisionGeometry(body, RigidTransform(), Capsule(SHAFT_RADIUS, 1e-4),
+                                               "pointer_shaft", CoulombFriction(0.5, 0.5))
+
+    @staticmethod
+    def _mount_shaft(plant, arm, shaft_id) -> list:
+        """What the shaft never collides with: its own link (the flange and the block it
+        leaves) and the link before it (the forearm round the wrist)."""
+        body = plant.GetFrameByName("link6", arm).body()
+        mount = list(plant.GetCollisionGeometriesForBody(body))
+        if plant.HasBodyNamed("link5", arm):
+            mount += list(plant.GetCollisionGeometriesForBody(plant.GetBodyByName("link5", arm)))
+        return [g for g in mount if g != shaft_id]
+
+    def _shape_shaft(self, offset: np.ndarray) -> None:
+        """Make the shaft's capsule run from SHAFT_ROOT towards the tip at `offset`, ending
+        TIP_FREE short of it, in both of the diagram's contexts."""
+        from pydrake.geometry import Capsule
+        from pydrake.math import RigidTransform, RotationMatrix
+        v = np.asarray(offset, float) - SHAFT_ROOT
+        length = float(np.linalg.norm(v))
+        usable = length - TIP_FREE - SHAFT_RADIUS   # the capsule's end cap stops TIP_FREE short
+        if usable <= 1e-4:  # a tip in or at the block: no shaft outside it
+            shape, X = Capsule(SHAFT_RADIUS, 1e-4), RigidTransform([0.0, 0.0, 0.01])
+        else:
+            u = v / length
+            shape = Capsule(SHAFT_RADIUS, usable)
+            X = RigidTransform(RotationMatrix(rot_between(np.array([0.0, 0.0, 1.0]), u)),
+                               SHAFT_ROOT + u * (usable / 2))
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+        sg, source = self._scene_graph, self._plant.get_source_id()
+        keep_out = CollisionFilterDeclaration().ExcludeBetween(GeometrySet([self._shaft_id]),
+                                                               GeometrySet(self._shaft_mount))
+        for root in (self._context, self._work):
+            ctx = sg.GetMyMutableContextFromRoot(root)
+            sg.ChangeShape(ctx, source, self._shaft_id, shape, X)
+            sg.collision_filter_manager(ctx).Apply(keep_out)  # a new shape comes unfiltered
 
     # --- Kinematics ---------------------------------------------------------------------
     def arm_pose(self, q=None) -> np.ndarray:
@@ -377,6 +442,8 @@ class SimulatedArm(Manipulator):
         return self._plant.get_geometry_query_input_port().Eval(self._work_plant)
 
     def _geometry_name(self, inspector, geometry_id) -> str:
+        if geometry_id == self._shaft_id:
+            return SHAFT_LABEL
         body = self._plant.GetBodyFromFrameId(inspector.GetFrameId(geometry_id))
         if body is None:
             return inspector.GetName(geometry_id)
