@@ -5,6 +5,8 @@
     ptr check FILE…           parse, expand and check scripts (no Drake)
     ptr fmt FILE…             print scripts in canonical form (no Drake)
     ptr al MODEL              compile a saved model (.json) or AL file to AL (no Drake)
+    ptr lsp                   the language server for editors, over stdio (no Drake)
+    ptr doc LIB.ptr…          a Markdown reference of libraries' macros (no Drake)
     ptr export MODEL --to F   export a saved model or AL file as sdf, urdf, directives or tf (no Drake)
 
 Drake is imported only by the commands that need the arm (run, repl).
@@ -29,6 +31,19 @@ def _parser() -> argparse.ArgumentParser:
 
     def arm_opts(q):
         q.add_argument("--scene", metavar="FILE", help="load this scene instead of the default workstation")
+        q.add_argument("--arm", metavar="FILE",
+                       help="the arm in the simulated workcell: a URDF or SDFormat robot "
+                            "description, or fr3 (the shipped Franka FR3) or stanford (the "
+                            "default); see docs/scene.md")
+        q.add_argument("--arm-flange", metavar="LINK",
+                       help="the link or frame of --arm's robot that is ARM (default: the tip "
+                            "link of its chain)")
+        q.add_argument("--arm-base", metavar="'X Y Z [R P Y]'",
+                       help="the arm's root link in the world, metres and degrees (default: the "
+                            "scene's arm_mount frame)")
+        q.add_argument("--arm-pointer", metavar="'X Y Z [R P Y]'",
+                       help="the pointer's mount in ARM's frame, metres and degrees (default: "
+                            "on ARM's origin along its +z)")
         q.add_argument("--no-arm", action="store_true",
                        help="run without the arm (no Drake): editor and arithmetic only")
         q.add_argument("-I", "--lib", action="append", default=[], metavar="DIR",
@@ -68,6 +83,20 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument("--units", choices=["inches", "cm", "mm", "m"],
                    help="length unit of the output (default: the model's)")
     a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
+
+    ls = sub.add_parser("lsp", help="the language server for editors (stdio)",
+                        description="A Language Server Protocol server for .ptr files on "
+                                    "standard input and output: diagnostics, completion, hover, "
+                                    "definitions, references, symbols, formatting. Needs the "
+                                    "extra pointing[lsp] (pygls). See docs/editors.md.")
+    ls.add_argument("--stdio", action="store_true", help="talk over stdio (the default; "
+                                                         "accepted because editors pass it)")
+
+    d = sub.add_parser("doc", help="a Markdown reference of libraries' macros",
+                       description="Write a Markdown reference of the macros of each library: "
+                                   "signature, leading comment, where defined, what it calls.")
+    d.add_argument("files", nargs="+", metavar="LIB.ptr")
+    d.add_argument("-o", "--output", metavar="OUT.md", help="write here instead of standard output")
 
     x = sub.add_parser("export", help="export a saved model or AL file (SDFormat, URDF, Drake "
                                       "model directives, a ROS 2 /tf_static bag)",
@@ -120,6 +149,11 @@ def main(argv: list[str] | None = None) -> int:
                            stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "al":
             return _cmd_al(args)
+        if cmd == "lsp":
+            return _cmd_lsp()
+        if cmd == "doc":
+            from pointing.lang.libdoc import cmd_doc
+            return cmd_doc(args.files, output=args.output, stdout=sys.stdout, stderr=sys.stderr)
         if cmd == "export":
             return _cmd_export(args)
         if cmd == "run":
@@ -133,6 +167,28 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return 0
     return 2
+
+
+def _cmd_lsp() -> int:
+    try:
+        from pointing.runtime.lsp import main as lsp_main
+    except ImportError as e:  # pygls missing: the message names the extra pointing[lsp]
+        print(f"ptr lsp: error: {e}", file=sys.stderr)
+        return 2
+    return lsp_main()
+
+
+def arm_spec(args, header=None):
+    """The ArmSpec the --arm options (else a journal header's) ask for; None for the default.
+    Raises ArmError for a malformed pose."""
+    words = {k: getattr(args, k, None) for k in ("arm", "arm_flange", "arm_base", "arm_pointer")}
+    if not any(words.values()) and header is not None:
+        words = dict(header.arm)
+    if not any(words.values()):
+        return None
+    from pointing.runtime.arms.sim import ArmSpec
+    return ArmSpec.from_options(words.get("arm"), words.get("arm_flange"), words.get("arm_base"),
+                                words.get("arm_pointer"))
 
 
 def _cmd_al(args) -> int:
@@ -262,6 +318,7 @@ def _cmd_run(args) -> int:
 
     try:
         session = Session(arm=None if args.no_arm else "default", scene=args.scene, out=out,
+                          arm_spec=arm_spec(args),
                           warn=warn, search_path=[Path(d) for d in args.lib], base_dir=base,
                           view=args.view and not args.no_arm)
     except PtrError as e:
