@@ -149,8 +149,12 @@ def session(cell):
 def test_teaching_recovers_a_scene_frame(cell, frame):
     r = session(cell)
     r("hand bend v 0.7 -0.4 5.6; hand touch fiducial; setfid")
-    r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
-      f"hand touch {frame} v 2 0 0; record; construct")
+    if frame == "bracket::bore":  # its +z runs into the table: point from outside (issue 15)
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 -2; record; "
+          f"hand touch {frame} v 2 0 -0.5; record; construct; a:←t 90 180 -90 0 0 0; *")
+    else:
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
+          f"hand touch {frame} v 2 0 0; record; construct")
     dp, da = distance(r.top("A"), r.s._to_trans(cell.frame_pose(frame)))
     assert dp < 1e-6 and da < 1e-4, (dp, da)
 
@@ -332,7 +336,13 @@ def test_ptr_run_with_the_fr3(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm", "fr3",
                         str(script)], capture_output=True, text=True, cwd=tmp_path)
     assert p.returncode == 1
-    assert p.stdout.startswith("T 0 0 ") and " 20 40 " in p.stdout.replace("20.000000000000004", "20")
+    # The plate's corner is touched tilted (straight down, the pointer's shaft would run down
+    # the plate's edge, issue 15), so the frame is found to the IK's 1e-9, not to the last digit.
+    words = p.stdout.split()
+    assert words[0] == "T"
+    found = Trans.from_angles(*map(float, words[1:7]))
+    dp, da = distance(found, Trans.from_angles(0, 0, 0, 20, 40, 0))
+    assert dp < 1e-6 and da < 1e-6, p.stdout
     assert "t.ptr:4:1: error: hand joints: Franka FR3 (simulated) has 7 joints" in p.stderr
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm",
                         str(tmp_path / "nosuch.urdf"), "-"], input="print 1\n",
