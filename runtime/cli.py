@@ -241,11 +241,11 @@ def _cmd_export(args) -> int:
     try:
         if path.suffix.lower() == ".al":
             from pointing.lang.al_reader import read_al
+            from pointing.lang import fileio
             try:
-                text = path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as e:
-                print(f"ptr export: cannot read {path}: {getattr(e, 'strerror', None) or e}",
-                      file=sys.stderr)
+                text = fileio.read_text(path, "al")
+            except fileio.FileProblem as e:
+                print(f"ptr export: {e}", file=sys.stderr)
                 return 2
             units = "inches"
             world = read_al(text, str(path), units=units)
