@@ -11,7 +11,9 @@ Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (star
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 ``al`` (AL compilation), ``exports`` (sdf, urdf, directives and tf exports), ``ik`` (inverse
 kinematics beside Drake's SNOPT), ``accuracy`` (pointing accuracy of record×3 + construct beside
-theory), ``lsp`` (the language server's start-up and its diagnostics latency after an edit).
+theory), ``lsp`` (the language server's start-up and its diagnostics latency after an edit), ``franka``
+(the live FR3 driver on franky-sim: a state read, a short motion).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "accuracy", "lsp")
+GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "accuracy", "lsp",
+          "franka")
