@@ -73,12 +73,18 @@ def _run_group(name: str, quick: bool, log):
     if name == "ik":
         from .ik_bench import ik
         return ik(quick, log), ""
+    if name == "ik_fr3":
+        from .ik_fr3 import ik_fr3
+        return ik_fr3(quick, log), ""
     if name == "lsp":
         from .lsp_bench import lsp
         return lsp(quick, log), ""
     if name == "accuracy":
         from .accuracy import accuracy
         return accuracy(quick, log), ""
+    if name == "franka":
+        from .franka_bench import franka
+        return franka(quick, log), ""
     raise ValueError(name)
 
 

@@ -138,7 +138,8 @@ def _t_text(angles, p) -> str:
     for x in nums:
         if not (x == 0.0 or 1e-4 <= abs(x) < 1e9):
             return typeout_rounded(angles, p, 6)
-    if angles[0] <= -179.9999995 or angles[2] <= -179.9999995:
+    if angles[0] <= -179.9999995 or angles[2] <= -179.9999995 or \
+            round(angles[1], 6) in (0.0, 180.0):   # θ rounds to 0 or 180: w folds into φ
         return typeout_rounded(angles, p, 6)
     text = _ZEROS.sub("", "T %.6f %.6f %.6f %.6f %.6f %.6f" % nums)
     return _MINUS_ZERO.sub("0", text) if " -0" in text else text

@@ -452,6 +452,10 @@ def angles_of(r) -> tuple[float, float, float]:
 def typeout_rounded(angles, p, digits: int) -> str:
     """``Trans.typeout(digits)`` from (w, θ, φ) (as :func:`angles_of` gives them) and p."""
     w, th, ph = (round(a, digits) for a in angles)
+    if th == 0.0 and w != 0.0:  # θ rounds to 0: R ≈ Rz(w + φ), typed with w = 0
+        w, ph = 0.0, round(_canon_angle(w + ph), digits)
+    elif th == 180.0 and w != 0.0:  # R ≈ Ry(180) Rz(φ − w)
+        w, ph = 0.0, round(_canon_angle(ph - w), digits)
     return "T " + " ".join(fmt_number(c, digits)
                            for c in (_canon_angle(w), th, _canon_angle(ph), *p))
 

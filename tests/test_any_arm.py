@@ -149,8 +149,12 @@ def session(cell):
 def test_teaching_recovers_a_scene_frame(cell, frame):
     r = session(cell)
     r("hand bend v 0.7 -0.4 5.6; hand touch fiducial; setfid")
-    r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
-      f"hand touch {frame} v 2 0 0; record; construct")
+    if frame == "bracket::bore":  # its +z runs into the table: point from outside (issue 15)
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 -2; record; "
+          f"hand touch {frame} v 2 0 -0.5; record; construct; a:←t 90 180 -90 0 0 0; *")
+    else:
+        r(f"hand touch {frame}; record; hand touch {frame} v 0 0 2; record; "
+          f"hand touch {frame} v 2 0 0; record; construct")
     dp, da = distance(r.top("A"), r.s._to_trans(cell.frame_pose(frame)))
     assert dp < 1e-6 and da < 1e-4, (dp, da)
 
@@ -332,7 +336,13 @@ def test_ptr_run_with_the_fr3(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm", "fr3",
                         str(script)], capture_output=True, text=True, cwd=tmp_path)
     assert p.returncode == 1
-    assert p.stdout.startswith("T 0 0 ") and " 20 40 " in p.stdout.replace("20.000000000000004", "20")
+    # The plate's corner is touched tilted (straight down, the pointer's shaft would run down
+    # the plate's edge, issue 15), so the frame is found to the IK's 1e-9, not to the last digit.
+    words = p.stdout.split()
+    assert words[0] == "T"
+    found = Trans.from_angles(*map(float, words[1:7]))
+    dp, da = distance(found, Trans.from_angles(0, 0, 0, 20, 40, 0))
+    assert dp < 1e-6 and da < 1e-6, p.stdout
     assert "t.ptr:4:1: error: hand joints: Franka FR3 (simulated) has 7 joints" in p.stderr
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm",
                         str(tmp_path / "nosuch.urdf"), "-"], input="print 1\n",
@@ -357,3 +367,26 @@ def test_a_pose_beyond_a_joint_limit_names_the_joint(tmp_path):
                                        r"-?0\.00\d°, outside its range 28\.648° … 166\.158°"):
         cell.move_to_pose(target)
     assert np.array_equal(cell.q, before)
+
+
+def test_session_motion_errors_change_nothing_with_the_fr3(cell):
+    r = session(cell)
+    r("hand touch fiducial; setfid; r:←world; m:←pointer")
+    for script, words in (("a:←t 0 0 0 500 0 0; amove", "unreachable"),
+                          ("a:←t 0 180 0 25 40 -12; amove", "collide"),
+                          ("hand joints 0 -45 0 -135 0 90 300", "outside its range")):
+        *setup, last = script.split("; ")
+        if setup:
+            r("; ".join(setup))
+        q, arm_xf = cell.q, r.node("arm").xf
+        stacks = {k: list(v) for k, v in r.s.stacks.items()}
+        e = r.fails(last)
+        assert words in e.message, e.message
+        assert "inches" in e.message or words != "unreachable"
+        assert np.array_equal(cell.q, q) and r.node("arm").xf == arm_xf
+        assert r.s.stacks == stacks
+
+
+def test_the_stanford_arm_has_its_own_flange():
+    with pytest.raises(ArmError, match="Stanford arm's flange is link6"):
+        SimulatedArm(arm=ArmSpec(None, flange="link5"))
