@@ -21,6 +21,7 @@ from pointing.runtime.arms.frankysim import START_Q, SimFR3
 TRACK = 3e-3      # rad: how close franky-sim's joints come to a target
 REACH = 2e-3      # m: what that allows at the flange, about 0.8 m out from the base
 STILL = 2e-4      # rad: a robot that did not move (the idle hold sags under gravity by ~3e-5)
+SETTLED = 3e-4    # rad: a robot read once it settled, read again (it may still creep ≤ 2e-4 rad/s)
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +126,7 @@ def test_a_motion_reaches_its_target(arm, sim, model):
     assert np.max(np.abs(q - plan.q_to)) < TRACK
     reached = arm.arm_pose()
     assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) < REACH
-    assert np.max(np.abs(sim.q - q)) < 1e-4
+    assert np.max(np.abs(sim.q - q)) < SETTLED
 
 
 @pytest.mark.parametrize("how", ["no confirmation", "declined", "unreachable", "collision"])
@@ -182,7 +183,7 @@ def test_stop_from_another_thread(arm, sim):
     assert e.value.kind == "stopped"
     q = arm.q
     assert 0.05 < q[0] - START_Q[0] < 0.5                # part of the way
-    assert np.max(np.abs(q - sim.q)) < 1e-4             # ARM is where the robot is
+    assert np.max(np.abs(q - sim.q)) < SETTLED          # ARM is where the robot is
     assert _still(sim, sim.q)
 
 
@@ -277,7 +278,7 @@ def test_amove_reaches_its_target_at_the_session_speed(arm, sim, model):
     assert [round(p.speed, 6) for p in asked] == [0.25]
     reached = s.world.abs_loc(s.node_arm).matrix()
     assert np.linalg.norm(reached[:3, 3] * INCH - goal[:3, 3]) < REACH
-    assert np.max(np.abs(sim.q - arm.q)) < 1e-4
+    assert np.max(np.abs(sim.q - arm.q)) < SETTLED
 
 
 def test_a_script_without_allow_motion_is_refused_and_says_how(arm, sim):
@@ -356,25 +357,25 @@ def test_the_screen_asks_enter_before_a_motion_and_free_is_hand_guiding(arm, sim
     async def steps(d):
         before = sim.q
         d.inp.send_text("a:←v 0 0 -1; dmove\r")            # 1 inch down
-        await d.until(lambda: d.s.confirm == "motion")
+        await d.until(lambda: d.s.confirm == "motion", timeout=180)
         out["asked"] = "".join(t for _, t in d.s._confirm_fragments())
         d.inp.send_text("n")                                 # any key but Enter: no
-        await d.until(d.s.idle)
+        await d.until(d.s.idle, timeout=180)
         out["still"] = _still(sim, before)
         out["declined"] = d.s.log_text()
         d.inp.send_text("dmove\r")
-        await d.until(lambda: d.s.confirm == "motion")
+        await d.until(lambda: d.s.confirm == "motion", timeout=180)
         d.inp.send_text("\r")                                # Enter: go
-        await d.until(d.s.idle, timeout=60)
+        await d.until(d.s.idle, timeout=180)
         out["moved"] = before - sim.q
         d.inp.send_text("free\r")                            # the person guides it …
-        await d.until(lambda: d.s.jog is not None)
+        await d.until(lambda: d.s.jog is not None, timeout=180)
         d.inp.send_text("Z")                                 # … the jog keys do nothing
         await asyncio.sleep(0.2)
         out["jog message"] = d.s.jog.message
         sim.person_moves_to(q_guided, settle=0.3)
         d.inp.send_text("\r")                                # … and Enter: "stop arm"
-        await d.until(d.s.idle, timeout=60)
+        await d.until(d.s.idle, timeout=180)
 
     import asyncio
     drive(core, script)

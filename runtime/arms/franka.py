@@ -47,10 +47,12 @@ START_TOLERANCE = 2e-3
 #: (franky-sim stops joint 7 about 1.7e-3 rad short; a real FR3 tracks to about 1e-4).
 REACH_TOLERANCE = 1e-2
 #: A motion is over when the joints move less than SETTLE_STEP rad in each of three SETTLE_WINDOW
-#: s in a row (at most SETTLE_MAX s after the controller says it has finished).
+#: s of the robot's clock in a row (at most SETTLE_MAX s of it, SETTLE_WALL s of ours, after the
+#: controller says it has finished).
 SETTLE_STEP = 4e-6
 SETTLE_WINDOW = 0.02
 SETTLE_MAX = 3.0
+SETTLE_WALL = 30.0
 #: How often a blocking motion looks for Ctrl-C (s).
 POLL = 0.02
 
@@ -202,16 +204,31 @@ class FrankaArm(Manipulator):
 
     def _settled(self) -> np.ndarray:
         """The joints, once they have stopped moving: still (to SETTLE_STEP) over three
-        windows of SETTLE_WINDOW s in a row, or after SETTLE_MAX s."""
-        t_end = time.monotonic() + SETTLE_MAX
-        q = self._read()
+        windows of SETTLE_WINDOW s of the robot's own clock in a row (a simulator may run
+        slower than real time), or after SETTLE_MAX s of the robot's clock (SETTLE_WALL s of
+        ours, whichever comes first)."""
+        wall_end = time.monotonic() + SETTLE_WALL
+        st = self._state()
+        q, t = np.array(st.q, dtype=float), _robot_seconds(st)
+        t_end = None if t is None else t + SETTLE_MAX
+        if t is None:
+            wall_end = min(wall_end, time.monotonic() + SETTLE_MAX)
         still = 0
-        while time.monotonic() < t_end and still < 3:
-            time.sleep(SETTLE_WINDOW)
-            q2 = self._read()
+        while still < 3 and time.monotonic() < wall_end:
+            time.sleep(SETTLE_WINDOW / 4)
+            st = self._state()
+            t2 = _robot_seconds(st)
+            if t2 is not None and t is not None:
+                if t2 > t_end:
+                    break
+                if t2 - t < SETTLE_WINDOW:
+                    continue
+            q2 = np.array(st.q, dtype=float)
             still = still + 1 if np.max(np.abs(q2 - q)) < SETTLE_STEP else 0
-            q = q2
-        return q
+            q, t = q2, t2
+        q = np.array(self._state().q, dtype=float)
+        self._q = q
+        return q.copy()
 
     def refresh(self) -> np.ndarray:
         """Re-read the joints from the robot (reconnecting if needed) and show them."""
@@ -473,6 +490,14 @@ class FrankaArm(Manipulator):
         """Disconnect (the robot stays where it is, holding its position)."""
         self._robot = None
         self._lost = "closed"
+
+
+def _robot_seconds(state) -> float | None:
+    """The robot's clock in a state (s), if franky gives it."""
+    try:
+        return float(state.time.to_sec())
+    except Exception:
+        return None
 
 
 def _text(e: BaseException) -> str:
