@@ -14,6 +14,13 @@ import random
 
 FRAMES = ("bracket", "bracket::bore", "bracket::handle", "beam", "beam::bore", "bolt",
           "bolt::grasp")
+# Frames whose +z runs into a part or the table: the pointer's shaft cannot follow +z in, so
+# they are pointed at back out along -z (point3out, as programs/quickstart.ptr does), with the
+# xz-plane point's z that lies on the part.
+OUT = {"bracket::bore": "-0.5", "bracket::handle": "0", "beam::bore": "0"}
+# Where a person brings the pointer near before moving it in a frame: (frame, x, y, z ranges
+# in the frame) clear of the parts: above the bracket's plate, in front of the beam.
+SPOTS = (("bracket", (-3, 3), (-3, 3), (1, 3)), ("beam", (1, 20), (-3, -1.5), (1, 3)))
 
 HEADER = """\
 { A generated session script for the benchmarks (bench/scripts.py): the memo's protocols,
@@ -27,6 +34,20 @@ macro point3 $frame
   hand touch $frame v 2 0 0
   record
   construct
+end
+
+{ point3out FRAME DZ: a frame whose +z runs into the part: the origin, a point back out
+  along -z, a point along +x on the part; construct, then turn it back over about x }
+macro point3out $frame $dz
+  hand touch $frame
+  record
+  hand touch $frame v 0 0 -2
+  record
+  hand touch $frame v 2 0 $dz
+  record
+  construct
+  a:←t 90 180 -90 0 0 0
+  *
 end
 
 { howclose NODE w th ph x y z: how far NODE's XF is from a declared trans }
@@ -86,7 +107,9 @@ class _Gen:
         self.parts.append(name)
         frame = r.choice(FRAMES)
         lines = [f"{{ teach {name.upper()} by pointing at {frame} }}", f"new {name}"]
-        if r.random() < 0.5:
+        if frame in OUT:
+            lines.append(f"point3out {frame} {OUT[frame]}")
+        elif r.random() < 0.5:
             lines.append(f"point3 {frame}")
         else:
             s = r.choice(("1", "2", "2", "4"))
@@ -104,7 +127,8 @@ class _Gen:
         self.k += 1
         feat = f"{r.choice(('bore', 'hole', 'grasp', 'handle', 'slot'))}{self.k}"
         frame = r.choice(FRAMES)
-        return [f"d:{a}{part}", f"new {feat}", f"point3 {frame}",
+        point = f"point3out {frame} {OUT[frame]}" if frame in OUT else f"point3 {frame}"
+        return [f"d:{a}{part}", f"new {feat}", point,
                 f"|n:{a}a:{self.up()}      {{ store while independent, then affix }}",
                 "rigid", f"d:{a}world"]
 
@@ -113,14 +137,16 @@ class _Gen:
             return self.teach()
         r, a = self.r, self.arrow()
         part = r.choice(self.parts[-20:])
-        frame = r.choice(FRAMES)
-        lines = [f"hand touch {frame} v {_num(r, -3, 3)} {_num(r, -3, 3)} {_num(r, 1, 3)}",
+        frame, xs, ys, zs = r.choice(SPOTS)
+        lines = [f"hand touch {frame} v {_num(r, *xs)} {_num(r, *ys)} {_num(r, *zs)}",
                  "free", f"r:{a}{part}        {{ motions in {part.upper()}'s frame }}",
                  f"m:{a}pointer"]
         for _ in range(r.randint(2, 5)):
             lines.append(f"{r.choice(('dx', 'dy', 'dz'))} {_num(r, -0.5, 0.5, 3)}")
-        if r.random() < 0.5:
-            lines.append(f"{r.choice(('x', 'y', 'z'))} {_num(r, -2, 2)}")
+        if r.random() < 0.5:  # x/y/z c to where the pointer already is, give or take 0.2
+            axis = r.choice(('x', 'y', 'z'))
+            lines += [f"b:{a}r:; inverse; b:{a}m:; *; dpart; {axis}part",
+                      f"b:{a}{_num(r, -0.2, 0.2)}; +; print b:"]
         lines += ["print |pointer", f"r:{a}world; m:{a}arm"]
         return lines
 
