@@ -23,11 +23,15 @@ HELP: dict[str, tuple[str, str]] = {
               "storing |bore← after rigid moves BORE's rigid parent."),
     "kill": ("kill [SPEC] — delete the subtree at SPEC (default N:); K: remembers it",
              "kill deletes the subtree and pushes it on K: (4 deep).  k:↑ brings the last one "
-             "back, linked where it was.  WORLD, ARM, POINTER and FIDUCIAL cannot be killed."),
+             "back, linked where it was; k:←k: pushes K:'s top again (three flush all but the "
+             "last kill).  WORLD, ARM, POINTER and FIDUCIAL cannot be killed."),
+    "purge": ("purge — empty K: for good (an extension the memo says is easy to add)",
+              "purge forgets every killed structure on K:; they can no longer be restored."),
     "copy": ("copy [SPEC] — copy the subtree at SPEC (default N:); N: points at the copy",
              "The copy is independent under WORLD, at the same absolute location."),
     "merge": ("merge — move every subpart of N: to D:, affixed the same way",
-              "merge unlinks all subparts of N: and affixes them to D: as they were affixed."),
+              "merge does the affixment operation on each subpart of N: to D:, with its own "
+              "link type: every merged node keeps its absolute location."),
     "cursor": ("c:←SPEC  c:↑  c:∧ c:∨ c:< c:> — set, pop, move a cursor",
                "Cursors N: D: P: R: M: T: K: are stacks of nodes (4 deep).  c:←spec pushes, c:↑ "
                "pops, c:∧ (father) c:∨ (son) c:< (younger brother) c:> (elder brother) replace "
