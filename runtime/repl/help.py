@@ -1,0 +1,27 @@
+"""``help`` and ``help WORD``: the REPL's own list of commands (a REPL extension)."""
+from __future__ import annotations
+
+from pointing.lang.reference import HELP, HELP_ALIASES  # the one table of descriptions
+
+__all__ = ["HELP", "HELP_ALIASES", "help_text"]
+
+
+def help_text(word: str = "", table=None) -> str:
+    if not word:
+        lines = ["Commands (help WORD tells more; help keys lists the keys):"]
+        lines += [f"  {HELP[t][0]}" for t in HELP]
+        return "\n".join(lines)
+    key = word.lower()
+    topic = key if key in HELP else HELP_ALIASES.get(key)
+    if topic is not None:
+        one, more = HELP[topic]
+        return one + ("\n  " + more if more else "")
+    mdef = table.get(word) if table is not None else None
+    if mdef is not None:
+        params = " ".join("$" + p.lower() for p in mdef.params)
+        kind = "built-in macro" if table.is_builtin(mdef.name) else "macro"
+        head = f"{mdef.name} is a {kind}: {mdef.name.lower()}{(' ' + params) if params else ''}"
+        where = f"\n  defined at {mdef.pos}" if mdef.pos.source is not None else ""
+        return head + where
+    return f"there is no help for {word!r}; help lists the commands"
+
