@@ -148,11 +148,15 @@ class Navigate:
 
 @dataclass(frozen=True, slots=True)
 class Op:
-    """An operator of the arithmetic section or a motion (``amove``, ``dmove``)."""
+    """An operator of the arithmetic section or a motion (``amove``, ``dmove``).
+
+    ``axes`` (an extension) is ``construct``'s choice of axis and plane, two letters of
+    ``xyz`` (``construct xy``); None for the memo's ``construct`` (which is ``zx``)."""
     target: str | None
     op: str  # '+', '-', '*', '/', 'neg', 'cross', 'inverse', ..., 'amove', 'dmove'
     pos: Pos = _pos()
     via: tuple = _via()
+    axes: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,6 +289,35 @@ class HandTouch:
     offset: VectorLit | None
     pos: Pos = _pos()
     via: tuple = _via()
+    direction: VectorLit | None = None  # ``from v dx dy dz``: the shaft, tip first (extension)
+
+
+@dataclass(frozen=True, slots=True)
+class Fit:
+    """``s:fit KIND N`` (an extension): pop N vectors, push the fitted trans.  ``counts`` is
+    ``(N,)``, or ``(I, J, K)`` for ``frame``; ``axes`` is ``frame``'s construct letters."""
+    target: str | None
+    kind: str  # 'point' | 'line' | 'plane' | 'circle' | 'frame'
+    counts: tuple  # atoms
+    axes: str | None = None
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Calibrate:
+    """``calibrate N`` (an extension): N touches of one point solve POINTER's tip offset."""
+    count: Union[Number, Param]
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class Refit:
+    """``refit [spec]`` (an extension): recompute the structure's locations from evidence."""
+    spec: Spec | None
+    pos: Pos = _pos()
+    via: tuple = _via()
 
 
 @dataclass(frozen=True, slots=True)
@@ -334,7 +367,7 @@ class MacroDef:
 
 Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                   Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
-                  HandJoints, HandBend, Scene, MacroCall, MacroDef]
+                  HandJoints, HandBend, Scene, Fit, Calibrate, Refit, MacroCall, MacroDef]
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,9 +386,12 @@ class Program:
 
 STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                    Free, Joy, Save, Load, Al, Use, Edit, Print, Show, Set, HandTouch,
-                   HandJoints, HandBend, Scene, MacroCall, MacroDef)
+                   HandJoints, HandBend, Scene, Fit, Calibrate, Refit, MacroCall, MacroDef)
 
 MOTION_OPS = ("amove", "dmove")
 BINARY_OPS = ("+", "-", "*", "/", "cross")
 UNARY_OPS = ("neg", "inverse", "magn", "dpart", "rpart", "vtrans", "xpart", "ypart", "zpart")
+FIT_KINDS = ("point", "line", "plane", "circle", "frame")
+FIT_MINIMUM = {"point": 1, "line": 2, "plane": 3, "circle": 3, "frame": 3}
+AXES = tuple(a + b for a in "xyz" for b in "xyz" if a != b)
 STACK_OPS = BINARY_OPS + UNARY_OPS + ("construct",) + MOTION_OPS

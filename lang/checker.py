@@ -381,7 +381,49 @@ class _Checker:
             self._param(st.frame)
         if st.offset is not None:
             self._value(st.offset, [])
+        if st.direction is not None:
+            self._value(st.direction, [])
+            if all(type(a) is A.Number and a.value == 0 for a in
+                   (st.direction.x, st.direction.y, st.direction.z)):
+                raise _Fail("from v 0 0 0 is no direction", st.direction.pos)
         self.state.queue.append(("hand touch", st.pos, st.via, self.anchor))
+
+    # -- fits and the pointer's calibration (extensions) ---------------------------
+    def _fit(self, st: A.Fit) -> None:
+        reg, defaults = resolve(st, self.state.defaults)
+        for a in st.counts:
+            self._atom(a)
+        counts = [int(a.value) for a in st.counts]
+        n = sum(counts)
+        stack = self.state.stacks[reg]
+        if n > STACK_DEPTH[reg]:
+            raise _Fail(f"fit {st.kind} {n}: {reg}: holds at most {STACK_DEPTH[reg]} values")
+        if len(stack) < n:
+            raise _Fail(f"fit {st.kind} needs {n} vectors on {reg}:, which has {len(stack)}")
+        for i in range(n):
+            kind = stack[-1 - i]
+            if kind != VECTOR:
+                raise _Fail(f"fit {st.kind} pops {n} vectors; {reg}:[{i}] is a {kind}",
+                            kind=PtrTypeError, hint="record pushes the pointer's tip as a vector")
+        self._pop_values(reg, n)
+        stack.append(TRANS)
+        self.state.defaults = defaults
+
+    def _calibrate(self, st: A.Calibrate) -> None:
+        self._atom(st.count)
+        n = int(st.count.value)
+        q = self.state.queue
+        if len(q) < n and not self.interactive:
+            raise _Fail(f"calibrate {n} carries out {n} touches, but {len(q)} "
+                        f"{'is' if len(q) == 1 else 'are'} queued",
+                        hint="queue them first: hand touch FRAME from v dx dy dz, once for "
+                             "each direction")
+        for _ in range(min(n, len(q))):
+            q.popleft()
+
+    def _refit(self, st: A.Refit) -> None:
+        if st.spec is not None:
+            self._node(st.spec)
 
     def _hand_joints(self, st: A.HandJoints) -> None:
         if len(st.values) != 6:
@@ -438,7 +480,7 @@ class _Checker:
         A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
-        A.Print: _print, A.Show: _show, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Print: _print, A.Show: _show, A.Fit: _fit, A.Calibrate: _calibrate, A.Refit: _refit, A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }
 

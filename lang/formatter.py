@@ -113,7 +113,12 @@ class _Text:
 
     def _hand_touch(self, st: A.HandTouch) -> str:
         frame = st.frame if isinstance(st.frame, str) else self.atom(st.frame)
-        return f"hand touch {frame}" + (" " + self.value(st.offset) if st.offset else "")
+        return (f"hand touch {frame}" + (" " + self.value(st.offset) if st.offset else "")
+                + (" from " + self.value(st.direction) if st.direction else ""))
+
+    def _fit(self, st: A.Fit) -> str:
+        words = [self.reg(st.target) + "fit", st.kind] + [self.atom(a) for a in st.counts]
+        return " ".join(words + ([st.axes] if st.axes else []))
 
     def _new(self, st: A.New) -> str:
         return "new " + (st.name.lower() if isinstance(st.name, str) else self.atom(st.name))
@@ -129,7 +134,7 @@ class _Text:
         A.Pop: lambda s, st: s.reg(st.target) + s.sp["pop"],
         A.Exchange: lambda s, st: s.reg(st.target) + s.sp["exch"],
         A.Navigate: lambda s, st: s.reg(st.target) + "".join(s.sp[m] for m in st.moves),
-        A.Op: lambda s, st: s.reg(st.target) + OPS.get(st.op, st.op),
+        A.Op: lambda s, st: s.reg(st.target) + OPS.get(st.op, st.op) + (" " + st.axes if st.axes else ""),
         A.Store: lambda s, st: s.value(st.dest) + s.sp["arrow"] + s.value(st.source),
         A.New: _new,
         A.Affix: lambda s, st: st.how,
@@ -151,6 +156,9 @@ class _Text:
         A.HandJoints: lambda s, st: "hand joints " + " ".join(s.atom(a) for a in st.values),
         A.HandBend: lambda s, st: "hand bend " + s.value(st.offset),
         A.Scene: lambda s, st: "scene",
+        A.Fit: _fit,
+        A.Calibrate: lambda s, st: "calibrate " + s.atom(st.count),
+        A.Refit: lambda s, st: s._spec_opt("refit", st.spec),
         A.MacroCall: _call,
         A.MacroDef: lambda s, st: s.macro_line(st) if not st.block else s._macro_head(st),
     }

@@ -283,7 +283,14 @@ class _Subst:
         if t is A.HandTouch:
             frame = self.param(st.frame, FRAME) if type(st.frame) is A.Param else st.frame
             off = self.value(st.offset) if st.offset is not None else None
-            return replace(st, frame=frame, offset=off)
+            d = self.value(st.direction) if st.direction is not None else None
+            return replace(st, frame=frame, offset=off, direction=d)
+        if t is A.Fit:
+            return replace(st, counts=tuple(self.atom(a) for a in st.counts))
+        if t is A.Calibrate:
+            return replace(st, count=self.atom(st.count))
+        if t is A.Refit:
+            return replace(st, spec=self.param(st.spec, NODE)) if type(st.spec) is A.Param else st
         if t is A.HandJoints:
             return replace(st, values=tuple(self.atom(a) for a in st.values))
         if t is A.HandBend:

@@ -1,6 +1,6 @@
 """The saved-model format: a versioned JSON file holding one structure of the tree.
 
-Layout (version 1)::
+Layout (version 2; version 1 is the same without ``evidence`` and ``calibration``)::
 
     {
       "format": "pointing-model",
@@ -11,10 +11,15 @@ Layout (version 1)::
          "R": [r11, r12, r13, r21, r22, r23, r31, r32, r33],
          "p": [20.0, 40.0, 0.0],
          "t": "T 0 0 0 20 40 0"},           # informative only: ignored when read
-        {"name": "BORE", "dad": 0, "how": "rigid", "R": [...], "p": [...]},
+        {"name": "BORE", "dad": 0, "how": "rigid", "R": [...], "p": [...],
+         "evidence": {...}},                # optional: where its location came from
         ...
-      ]
+      ],
+      "calibration": {...}                  # optional: the pointer's calibration
     }
+
+Evidence and the calibration are in SI units (metres, radians), whatever ``units`` says;
+their form is :mod:`pointing.lang.evidence`'s JSON.  Version 1 files are still read.
 
 ``dad`` is the index of an earlier node.  The root's XF is its absolute
 location (it is loaded as an independent subpart of WORLD); every other XF is
@@ -43,11 +48,13 @@ from pathlib import Path
 
 import numpy as np
 
+from . import evidence as E
 from .tree import HOW_BY_NAME, HOW_NAMES, INDEPENDENT, SYSTEM, Node, World
 from .values import Trans
 
 FORMAT = "pointing-model"
-VERSION = 1
+VERSION = 2
+READS = (1, 2)
 MAX_BYTES = 512 * 1024 * 1024
 NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 UNIT_METRES = {"inches": 0.0254, "cm": 0.01, "mm": 0.001, "m": 1.0}
@@ -63,7 +70,7 @@ class ModelFileError(Exception):
         self.message = message
 
 
-def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
+def dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, list[str]]:
     """The file's text, and the names of system subtrees that were left out."""
     nodes = []
     skipped = []
@@ -83,20 +90,28 @@ def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
         else:
             xf, how, dad = node.xf, HOW_NAMES[node.how], index[node.dad.id]
         index[node.id] = len(nodes)
-        nodes.append({"name": node.pname, "dad": dad, "how": how,
-                      "R": [float(x) for x in xf.R.ravel()],
-                      "p": [float(x) for x in xf.p],
-                      "t": xf.typeout(digits=6)})
+        entry = {"name": node.pname, "dad": dad, "how": how,
+                 "R": [float(x) for x in xf.R.ravel()],
+                 "p": [float(x) for x in xf.p],
+                 "t": xf.typeout(digits=6)}
+        if isinstance(node.evidence, E.NodeEvidence):
+            entry["evidence"] = E.node_to_json(node.evidence)
+        nodes.append(entry)
     doc = {"format": FORMAT, "version": VERSION, "units": units, "nodes": nodes}
     # one node per line: readable, diffable, and still one JSON document
     lines = ",\n    ".join(json.dumps(n, allow_nan=False, ensure_ascii=False) for n in nodes)
     head = json.dumps({k: doc[k] for k in ("format", "version", "units")})[:-1]
-    return f'{head}, "nodes": [\n    {lines}\n]}}\n', skipped
+    tail = ""
+    if isinstance(calibration, E.Calibration):
+        tail = ',\n"calibration": ' + json.dumps(E.calibration_to_json(calibration), allow_nan=False)
+    return f'{head}, "nodes": [\n    {lines}\n]{tail}}}\n', skipped
 
 
-def save(world: World, root: Node, path: str | os.PathLike, units: str) -> list[str]:
-    """Write the structure at ``root`` atomically.  Returns skipped system subtrees."""
-    text, skipped = dumps(world, root, units)
+def save(world: World, root: Node, path: str | os.PathLike, units: str,
+         calibration=None) -> list[str]:
+    """Write the structure at ``root`` atomically (with the pointer's ``calibration``, if
+    given).  Returns skipped system subtrees."""
+    text, skipped = dumps(world, root, units, calibration)
     write_atomic(path, text)
     return skipped
 
@@ -140,9 +155,9 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ModelFileError(path, f'not a saved model (no "format": "{FORMAT}")')
     version = doc.get("version")
-    if version != VERSION:
+    if version not in READS or isinstance(version, bool):
         raise ModelFileError(path, f"saved-model version {version!r} is not one this program reads "
-                                   f"(it reads version {VERSION})")
+                                   f"(it reads versions {', '.join(map(str, READS))})")
     units = doc.get("units")
     if units not in UNIT_METRES:
         raise ModelFileError(path, f"units {units!r} is not one of {', '.join(UNIT_METRES)}")
@@ -180,6 +195,20 @@ def loads(text: str, path: str = "<model>") -> tuple[World, Node, str]:
         if not (isinstance(dad, int) and not isinstance(dad, bool) and 0 <= dad < i):
             raise ModelFileError(path, f"nodes[{i}].dad must be the index of an earlier node, got {dad!r}")
         made.append(world.add(name, made[dad], HOW_BY_NAME[how], xf))
+    for i, n in enumerate(nodes):
+        if "evidence" in n:
+            if version < 2:
+                raise ModelFileError(path, f"nodes[{i}].evidence is not part of version {version}")
+            try:
+                made[i].evidence = E.node_from_json(n["evidence"])
+            except (E.EvidenceError, TypeError, ValueError) as e:
+                raise ModelFileError(path, f"nodes[{i}].evidence: {e}") from None
+    world.calibration = None
+    if doc.get("calibration") is not None:
+        try:
+            world.calibration = E.calibration_from_json(doc["calibration"])
+        except (E.EvidenceError, TypeError, ValueError) as e:
+            raise ModelFileError(path, f"calibration: {e}") from None
     assert root is not None
     return world, root, units
 

@@ -22,7 +22,7 @@ from .errors import Pos, PtrError, PtrSyntaxError, Source
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
 new rigid nonrigid independent kill copy merge purge free joy save load al use edit print show set
-hand scene macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
+hand scene fit calibrate refit macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
 rpart vtrans construct xpart ypart zpart amove dmove
 """.split())
 
@@ -172,7 +172,69 @@ class _Build(Transformer):
         tok = rest[0]
         name = OP_NAMES.get(tok.value, tok.value.lower())
         self._stack_only(reg, children[0], name)
-        return A.Op(reg, name, pos=self._p(children[0]))
+        axes = None
+        if len(rest) > 1:
+            word = rest[1]
+            if name != "construct":
+                raise self._err(f"{tok.value} takes no word after it", word,
+                                "one statement per line, or separate them with ;")
+            axes = self._axes(word)
+        return A.Op(reg, name, pos=self._p(children[0]), axes=axes)
+
+    def _axes(self, tok: Token) -> str:
+        axes = tok.value.lower()
+        if axes not in A.AXES:
+            raise self._err(f"{tok.value!r} is not a choice of axes: two different letters of "
+                            "x y z (the axis, then the plane's side)", tok,
+                            "construct xy: origin, +x, the xy-plane; construct zx is the memo's")
+        return axes
+
+    # -- fits and the pointer's calibration (extensions) ----------------------
+    def fit(self, children):
+        reg, rest = self._target(children)
+        kw, kind_tok, *args = rest
+        kind = kind_tok.value.lower()
+        if kind not in A.FIT_KINDS:
+            raise self._err(f"there is no fit {kind_tok.value!r}", kind_tok,
+                            "fits are: " + ", ".join(A.FIT_KINDS))
+        self._stack_only(reg, children[0], "fit")
+        axes = None
+        if args and args[-1].type == "NAME":
+            if kind != "frame":
+                raise self._err(f"fit {kind} takes one number, the count of points", args[-1])
+            axes = self._axes(args[-1])
+            args = args[:-1]
+        want = 3 if kind == "frame" else 1
+        shape = ("fit frame I J K [axes]: the counts of origin, axis and plane points"
+                 if kind == "frame" else f"fit {kind} N: the number of points to pop")
+        if len(args) != want or any(a.type == "NAME" for a in args):
+            raise self._err(f"{shape}", kind_tok)
+        counts = []
+        for a in args:
+            if a.type == "PARAM":
+                counts.append(self._param(a))
+                continue
+            n = self._num(a)
+            if n.value != int(n.value) or n.value < 1:
+                raise self._err("a count of points is a whole number ≥ 1", a)
+            counts.append(n)
+        if kind != "frame" and type(counts[0]) is A.Number and counts[0].value < A.FIT_MINIMUM[kind]:
+            m = A.FIT_MINIMUM[kind]
+            raise self._err(f"fit {kind} needs at least {m} point{'s' if m > 1 else ''}", args[0])
+        return A.Fit(reg, kind, tuple(counts), axes, pos=self._p(children[0]))
+
+    def fit_arg(self, children):
+        return children[0]
+
+    def calibrate(self, children):
+        kw, count = children
+        if type(count) is A.Number and (count.value != int(count.value) or count.value < 4):
+            raise self._err("calibrate takes the number of touches, a whole number ≥ 4", kw,
+                            "the 4-point TCP method: touch one point from 4 or more directions")
+        return A.Calibrate(count, pos=self._p(kw))
+
+    def refit(self, children):
+        return A.Refit(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
 
     def store(self, children):
         dest, _arrow, source = children
@@ -277,10 +339,16 @@ class _Build(Transformer):
                 raise self._err("scene frames are written with '::' (bracket::bore)", first)
             frame = first if isinstance(first, A.Param) else first.value.lower()
             rest = args[1:]
+            direction = None
+            if len(rest) >= 2 and isinstance(rest[-2], Token) and rest[-2].value.lower() == "from":
+                if not isinstance(rest[-1], A.VectorLit):
+                    raise self._err("from takes the pointer's direction: from v dx dy dz",
+                                    rest[-2])
+                direction, rest = rest[-1], rest[:-2]
             if len(rest) > 1 or (rest and not isinstance(rest[0], A.VectorLit)):
-                raise self._err("hand touch takes a scene frame, then optionally v x y z",
-                                action_tok)
-            return A.HandTouch(frame, rest[0] if rest else None, pos=pos)
+                raise self._err("hand touch takes a scene frame, then optionally v x y z, "
+                                "then optionally from v dx dy dz", action_tok)
+            return A.HandTouch(frame, rest[0] if rest else None, pos=pos, direction=direction)
         if action == "joints":
             vals = tuple(args)
             if len(vals) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in vals):

@@ -45,13 +45,13 @@ def _is_node_source(src) -> bool:
 def resolve(stmt, d: Defaults) -> tuple[str | None, Defaults]:
     """(register the statement works on, defaults after it); None if it uses no register."""
     target = getattr(stmt, "target", None)
-    if not isinstance(stmt, (A.Assign, A.Pop, A.Exchange, A.Navigate, A.Op)):
+    if not isinstance(stmt, (A.Assign, A.Pop, A.Exchange, A.Navigate, A.Op, A.Fit)):
         return None, d
     if target is not None:
         return target, d.named(target)
     if isinstance(stmt, A.Navigate):
         return d.cursor, d
-    if isinstance(stmt, (A.Op, A.Exchange)):
+    if isinstance(stmt, (A.Op, A.Exchange, A.Fit)):  # fit works like an operator
         return d.stack, d
     if isinstance(stmt, A.Pop):
         return d.last, d

@@ -36,7 +36,7 @@ NO_KILL, NO_AFFIX, NO_STORE, SYSTEM = 1, 2, 4, 8
 class Node:
     """One part or feature.  Links are object references; ``alive`` is False while killed."""
 
-    __slots__ = ("pname", "dad", "son", "ebro", "ybro", "how", "xf", "id", "alive",
+    __slots__ = ("pname", "dad", "son", "ebro", "ybro", "how", "xf", "id", "alive", "evidence",
                  "flags", "restore", "__weakref__")
 
     def __init__(self, pname: str, nid: int, how: int = INDEPENDENT, xf: Trans = IDENTITY):
@@ -51,6 +51,7 @@ class Node:
         self.alive = True
         self.flags = 0
         self.restore: tuple | None = None  # (dad, ebro, ybro) while killed
+        self.evidence = None  # where XF came from (lang/evidence.py NodeEvidence), or None
 
     def __repr__(self) -> str:
         return f"<Node {self.pname}#{self.id}>"
@@ -306,6 +307,10 @@ class World:
                                   if node.pname == "ARM" else "")
         self._set(node, "xf", xf)
 
+    def set_evidence(self, node: Node, evidence) -> None:
+        """Record where the node's location came from (undone with the statement)."""
+        self._set(node, "evidence", evidence)
+
     def force_xf(self, node: Node, xf: Trans) -> None:
         """Set XF without checks (the arm's reading of its own location)."""
         self._set(node, "xf", xf)
@@ -395,11 +400,17 @@ class World:
         """A copy of the subtree, independent under WORLD at the same absolute location."""
         top = self.add(node.pname, self.root, INDEPENDENT, self.abs_loc(node))
         top.flags = 0
+        # the copy keeps the evidence (the same measurements), except a relative one on a
+        # top that was affixed (its XF is now absolute); nodes are new, so no undo is needed
+        ev = node.evidence
+        top.evidence = ev if ev is None or getattr(ev, "mode", "") == "abs" or \
+            node.how == INDEPENDENT else None
         work = [(node, top)]
         while work:
             src, dst = work.pop()
             for c in src.children():
                 nc = self.add(c.pname, dst, c.how, c.xf)
+                nc.evidence = c.evidence
                 work.append((c, nc))
         return top
 
@@ -427,11 +438,14 @@ class World:
     def graft(self, src: "World", node: Node, dad: Node, how: int, xf: Trans) -> Node:
         """Copy the subtree at ``node`` of another world under ``dad`` here."""
         top = self.add(node.pname, dad, how, xf)
+        top.evidence = node.evidence
         work = [(node, top)]
         while work:
             s, d = work.pop()
             for c in s.children():
-                work.append((c, self.add(c.pname, d, c.how, c.xf)))
+                nc = self.add(c.pname, d, c.how, c.xf)
+                nc.evidence = c.evidence
+                work.append((c, nc))
         return top
 
     # -- consistency (for tests and for load) ---------------------------------

@@ -78,5 +78,9 @@ def show_node(session, node) -> str:
     w = session.world
     how = HOW_NAMES[node.how]
     parent = node.dad.pname if node.dad is not None else "-"
-    return (f"{w.path(node)}\n  {how} to {parent}, XF {node.xf.typeout()}\n"
+    text = (f"{w.path(node)}\n  {how} to {parent}, XF {node.xf.typeout()}\n"
             f"  absolute {w.abs_loc(node).typeout()}")
+    if node.evidence is not None:  # where the location came from (an extension)
+        from pointing.runtime.accuracy import evidence_lines
+        text += "".join("\n" + line for line in evidence_lines(session, node))
+    return text

@@ -31,6 +31,7 @@ from pointing.lang.macros import Expander, builtin_table
 from pointing.lang.parser import parse
 from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
+from pointing.runtime import accuracy as ACC
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
                                   construct, type_name, unary)
 
@@ -54,6 +55,7 @@ class HandAction:
     pos: object
     frame: str = ""
     offset_m: np.ndarray | None = None   # touch offset in the frame, metres
+    direction: np.ndarray | None = None  # touch: the shaft's direction in the frame (unit)
     q: np.ndarray | None = None          # joints, SI
 
 
@@ -103,6 +105,8 @@ class Session:
         self.seed = 0
         self.rng = np.random.default_rng(0)
         self.queue: list[HandAction] = []
+        self.last_fit = None            # the last fit's FitResult (for the benchmark)
+        self.last_calibration = None    # the last calibrate's TcpResult
         self.table = builtin_table()
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
@@ -319,14 +323,22 @@ class Session:
             node = self.node(src)
             if src.pop:
                 self._pop_cursor(src.reg, src.pos)
-            return self.world.abs_loc(node)
+            return self.abs_value(node)
         if isinstance(src, A.Name):
-            return self.world.abs_loc(self.node(src))
+            return self.abs_value(self.node(src))
         if isinstance(src, A.RelLoc):
             return self.node(src.spec).xf
         if isinstance(src, A.AbsLoc):
-            return self.world.abs_loc(self.node(src.spec))
+            return self.abs_value(self.node(src.spec))
         raise PtrRuntimeError(f"${src.name} is a macro parameter, outside a macro", src.pos)
+
+    def abs_value(self, node: Node) -> Trans:
+        """A node's absolute location as a value; POINTER's carries its pointing (the joints,
+        the POINTER model, the time: the evidence of a ``record``)."""
+        t = self.world.abs_loc(node)
+        if node is self.node_pointer and self.has_arm:
+            t = ACC.with_pointing(self, t)
+        return t
 
     # -- statements: registers ------------------------------------------------
     def _x_Assign(self, st: A.Assign) -> None:
@@ -417,7 +429,7 @@ class Session:
         if op == "construct":
             self._need(reg, 3, "construct")
             s = self.stacks[reg]
-            result = construct(s[-3], s[-2], s[-1])
+            result = ACC.construct(self, s[-3], s[-2], s[-1], st.axes)
             for _ in range(3):
                 self.pop(reg)
         elif op in A.BINARY_OPS:
@@ -428,7 +440,7 @@ class Session:
             self.pop(reg)
         else:
             self._need(reg, 1, op)
-            result = unary(op, self.stacks[reg][-1])
+            result = ACC.keep_evidence(op, self.stacks[reg][-1], unary(op, self.stacks[reg][-1]))
             self.pop(reg)
         self.push(reg, result)
 
@@ -452,6 +464,7 @@ class Session:
                 via = (" through " + ", ".join(n.pname for n in between)) if between else ""
                 self.out(f"note: {top.pname} moved with {node.pname}, which is rigidly "
                          f"affixed to it{via}")
+        ACC.after_store(self, node, v, "rel" if isinstance(dest, A.RelLoc) else "abs")
         self.dirty = True
 
     # -- statements: the affixment editor -------------------------------------
@@ -568,7 +581,12 @@ class Session:
         if action.kind == "touch":
             frame = self._arm_call(lambda: self.arm.frame_pose(action.frame))
             point = frame[:3, :3] @ action.offset_m + frame[:3, 3]
-            q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
+            if action.direction is not None:  # the person approaches from a direction
+                d = frame[:3, :3] @ action.direction
+                q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng,
+                                                            direction=d))
+            else:
+                q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
         else:
             q = action.q
         self._arm_call(lambda: self.arm.move_to_q(q))
@@ -585,7 +603,17 @@ class Session:
         off = np.zeros(3)
         if st.offset is not None:
             off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
-        self.queue.append(HandAction("touch", st.pos, frame=st.frame, offset_m=off))
+        direction = None
+        if st.direction is not None:
+            direction = np.array([self._atom(a) for a in (st.direction.x, st.direction.y,
+                                                          st.direction.z)], float)
+            size = float(np.linalg.norm(direction))
+            if not (size > 0 and math.isfinite(size)):
+                raise PtrRuntimeError("from takes a direction: a vector that is not zero",
+                                      st.direction.pos)
+            direction = direction / size
+        self.queue.append(HandAction("touch", st.pos, frame=st.frame, offset_m=off,
+                                     direction=direction))
 
     def joints_si(self, values) -> np.ndarray:
         """θ1 θ2 d3 θ4 θ5 θ6 in degrees and length units → radians and metres."""
@@ -613,6 +641,10 @@ class Session:
     def _x_HandBend(self, st: A.HandBend) -> None:
         off = np.array([self._atom(a) for a in (st.offset.x, st.offset.y, st.offset.z)]) * self.metres
         self._arm_call(lambda: self.arm.bend(off))
+
+    _x_Fit = ACC.x_fit
+    _x_Calibrate = ACC.x_calibrate
+    _x_Refit = ACC.x_refit
 
     def _x_Scene(self, st: A.Scene) -> None:
         frames = self._arm_call(lambda: self.arm.scene_frames())
@@ -649,7 +681,8 @@ class Session:
             self.world.force_xf(n, n.xf.scaled(f))
         for s, stack in self.stacks.items():
             self.stacks[s] = [v.scaled(f) if isinstance(v, Trans) else
-                              Vector(v.v * f) if isinstance(v, Vector) else v for v in stack]
+                              Vector(v.v * f, ev=v.ev) if isinstance(v, Vector) else v
+                              for v in stack]
         for c in self.cursors["K"]:  # killed structures keep their lengths in step too
             for n, _ in self.world.walk(c):
                 self.world.force_xf(n, n.xf.scaled(f))
@@ -667,7 +700,8 @@ class Session:
             raise PtrRuntimeError(f"N: is {root.pname}, one of the system's own nodes; "
                                   "save a part, or WORLD for the whole model")
         try:
-            skipped = model_io.save(self.world, root, self._path(st.path), self.units)
+            skipped = model_io.save(self.world, root, self._path(st.path), self.units,
+                                    calibration=self.node_pointer.evidence)
         except OSError as e:
             raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
         if skipped:
@@ -706,6 +740,7 @@ class Session:
             top = w.graft(src_world, src_root, w.root, INDEPENDENT, src_root.xf)
             self._push_cursor("N", top)
             self.out(f"loaded {top.pname} from {st.path}")
+        ACC.load_calibration(self, getattr(src_world, "calibration", None), st.path)
         self.dirty = True
 
     def _x_Al(self, st: A.Al) -> None:

@@ -1,0 +1,261 @@
+"""Evidence: where a value or a taught location came from (an extension; docs/language.md).
+
+Every ``record`` (a fetch of ``|pointer``) keeps a :class:`Pointing`: the joint vector the
+arm was at, the POINTER model (its XF) that turned the joints into a tip, and the time.
+Values carry their evidence (``Vector.ev``, ``Trans.ev``; equality ignores it); ``dpart``
+and ``vtrans`` keep it, ``construct`` and every fit combine their inputs' evidence into an
+:class:`Evidence` of their result with the fit's residuals and predicted errors; a location
+stored from such a value keeps it on the node (``Node.evidence``, a :class:`NodeEvidence`).
+
+Everything here is in SI units (metres), so a change of the session's unit changes nothing,
+and :func:`recompute` can rebuild a value from its evidence with another POINTER (``refit``).
+The JSON form (:func:`to_json`, :func:`from_json`) is what the saved-model format stores.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import fits
+
+__all__ = ["Pointing", "Evidence", "NodeEvidence", "Stats", "recompute", "pointings",
+           "to_json", "from_json", "EvidenceError", "Calibration"]
+
+
+class EvidenceError(Exception):
+    """Evidence that cannot be read or recomputed."""
+
+
+@dataclass(frozen=True)
+class Pointing:
+    q: tuple            # the joints, SI (radians, metres)
+    pointer: tuple      # POINTER's XF then: 12 numbers, R row by row and p (metres)
+    time: str           # ISO 8601, UTC
+
+    def pointer_matrix(self) -> np.ndarray:
+        M = np.eye(4)
+        M[:3, :3] = np.array(self.pointer[:9]).reshape(3, 3)
+        M[:3, 3] = self.pointer[9:]
+        return M
+
+
+@dataclass(frozen=True)
+class Stats:
+    """What a fit knew of its own error (metres, degrees); None where nothing was predicted."""
+    n: int
+    rms: float
+    max: float
+    dof: int
+    origin_err: float | None = None
+    axes_err_deg: float | None = None
+    radius: float | None = None
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """How a value was made: ``op`` of ``inputs``.
+
+    ops: ``pointer`` (a pointing: ``pointing``), ``literal`` (a value typed in or computed
+    without evidence: ``literal``, metres), ``dpart``, ``vtrans``, ``construct`` (``params``:
+    axes), ``fit`` (``params``: kind, counts, axes, R:'s rotation as 9 numbers)."""
+    op: str
+    inputs: tuple = ()
+    params: tuple = ()
+    pointing: Pointing | None = None
+    literal: tuple | None = None
+    stats: Stats | None = None
+
+
+@dataclass(frozen=True)
+class NodeEvidence:
+    """The evidence of a node's location: how it was stored (``abs``: ``|node←``, ``rel``:
+    ``@node←``) and the value's evidence."""
+    mode: str
+    ev: Evidence
+    time: str = ""
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The pointer's calibration by ``calibrate N``: the tip offset in ARM's frame (metres),
+    the residuals and the leave-one-out predicted tip error (metres), when, and the poses."""
+    tip: tuple
+    n: int
+    mean: float
+    max: float
+    loo: float
+    time: str
+    pointings: tuple = field(default=())   # the touches (Pointing, with the old POINTER)
+
+
+def pointings(ev: Evidence) -> list[Pointing]:
+    """Every pointing in the evidence, oldest first."""
+    out: list[Pointing] = []
+    stack = [ev]
+    while stack:
+        e = stack.pop()
+        if e.pointing is not None:
+            out.append(e.pointing)
+        stack.extend(reversed(e.inputs))
+    return out
+
+
+def recompute(ev: Evidence, pointing_pose):
+    """The value the evidence gives when each pointing's tip is ``pointing_pose(p)`` (a 4x4,
+    metres): a 3-vector or a 4x4 matrix, in metres."""
+    op = ev.op
+    if op == "pointer":
+        return np.asarray(pointing_pose(ev.pointing), float)
+    if op == "literal":
+        a = np.array(ev.literal, float)
+        return a if a.size == 3 else a.reshape(4, 4)
+    vals = [recompute(e, pointing_pose) for e in ev.inputs]
+    if op == "dpart":
+        return vals[0][:3, 3].copy()
+    if op == "vtrans":
+        M = np.eye(4)
+        M[:3, 3] = vals[0]
+        return M
+    if op == "construct":
+        f = fits.construct(np.array(vals), ev.params[0])
+    elif op == "fit":
+        kind, counts, axes, ref = ev.params
+        f = fits.fit(kind, np.array(vals), Rref=np.array(ref).reshape(3, 3),
+                     counts=counts if kind == "frame" else None, axes=axes, predict=False)
+    else:
+        raise EvidenceError(f"unknown evidence {op!r}")
+    M = np.eye(4)
+    M[:3, :3], M[:3, 3] = f.R, f.p
+    return M
+
+
+# -- JSON -------------------------------------------------------------------------------------
+def _floats(xs) -> list:
+    return [float(x) for x in xs]
+
+
+def to_json(ev: Evidence) -> dict:
+    d: dict = {"op": ev.op}
+    if ev.inputs:
+        d["inputs"] = [to_json(e) for e in ev.inputs]
+    if ev.params:
+        kind = ev.params[0]
+        d["params"] = [kind, list(ev.params[1]), ev.params[2], _floats(ev.params[3])] \
+            if ev.op == "fit" else list(ev.params)
+    if ev.pointing is not None:
+        p = ev.pointing
+        d["pointing"] = {"q": _floats(p.q), "pointer": _floats(p.pointer), "time": p.time}
+    if ev.literal is not None:
+        d["literal"] = _floats(ev.literal)
+    if ev.stats is not None:
+        s = ev.stats
+        d["stats"] = {k: getattr(s, k) for k in ("n", "rms", "max", "dof", "origin_err",
+                                                 "axes_err_deg", "radius")}
+    return d
+
+
+def _num(x, what):
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise EvidenceError(f"{what} must be a finite number")
+    return float(x)
+
+
+def _nums(xs, n, what):
+    if not isinstance(xs, list) or (n is not None and len(xs) != n):
+        raise EvidenceError(f"{what} must be a list of {n} numbers" if n else f"{what} must be a list")
+    return tuple(_num(x, what) for x in xs)
+
+
+def _opt(x, what):
+    return None if x is None else _num(x, what)
+
+
+def from_json(d, depth: int = 0) -> Evidence:
+    if depth > 64:
+        raise EvidenceError("evidence nested too deeply")
+    if not isinstance(d, dict):
+        raise EvidenceError("evidence must be an object")
+    op = d.get("op")
+    if op not in ("pointer", "literal", "dpart", "vtrans", "construct", "fit"):
+        raise EvidenceError(f"evidence op {op!r} is not known")
+    raw_inputs = d.get("inputs", [])
+    if not isinstance(raw_inputs, list):
+        raise EvidenceError("evidence inputs must be a list")
+    inputs = tuple(from_json(e, depth + 1) for e in raw_inputs)
+    params: tuple = ()
+    raw = d.get("params")
+    if op == "construct":
+        if not (isinstance(raw, list) and len(raw) == 1 and raw[0] in fits.AXES) or len(inputs) != 3:
+            raise EvidenceError("construct evidence needs its axes and three inputs")
+        params = (raw[0],)
+    elif op == "fit":
+        if not (isinstance(raw, list) and len(raw) == 4 and raw[0] in fits.KINDS
+                and isinstance(raw[1], list) and raw[2] in fits.AXES):
+            raise EvidenceError("fit evidence needs kind, counts, axes and R:")
+        counts = tuple(int(_num(c, "a count")) for c in raw[1])
+        if sum(counts) != len(inputs):
+            raise EvidenceError("fit evidence: the counts do not match the inputs")
+        params = (raw[0], counts, raw[2], _nums(raw[3], 9, "R:"))
+    elif op in ("dpart", "vtrans") and len(inputs) != 1:
+        raise EvidenceError(f"{op} evidence needs one input")
+    pointing = None
+    if op == "pointer":
+        p = d.get("pointing")
+        if not isinstance(p, dict) or not isinstance(p.get("time"), str):
+            raise EvidenceError("pointer evidence needs its pointing (q, pointer, time)")
+        pointing = Pointing(_nums(p.get("q"), None, "q"), _nums(p.get("pointer"), 12, "pointer"),
+                            p["time"])
+    literal = None
+    if op == "literal":
+        lit = d.get("literal")
+        if not isinstance(lit, list) or len(lit) not in (3, 16):
+            raise EvidenceError("literal evidence needs 3 or 16 numbers")
+        literal = _nums(lit, len(lit), "literal")
+    stats = None
+    if d.get("stats") is not None:
+        s = d["stats"]
+        if not isinstance(s, dict):
+            raise EvidenceError("stats must be an object")
+        stats = Stats(int(_num(s.get("n"), "n")), _num(s.get("rms"), "rms"), _num(s.get("max"), "max"),
+                      int(_num(s.get("dof"), "dof")), _opt(s.get("origin_err"), "origin_err"),
+                      _opt(s.get("axes_err_deg"), "axes_err_deg"), _opt(s.get("radius"), "radius"))
+    return Evidence(op, inputs, params, pointing, literal, stats)
+
+
+def node_to_json(ne: NodeEvidence) -> dict:
+    return {"mode": ne.mode, "time": ne.time, "value": to_json(ne.ev)}
+
+
+def node_from_json(d) -> NodeEvidence:
+    if not isinstance(d, dict) or d.get("mode") not in ("abs", "rel"):
+        raise EvidenceError("node evidence needs a mode (abs or rel)")
+    t = d.get("time", "")
+    if not isinstance(t, str):
+        raise EvidenceError("node evidence time must be text")
+    return NodeEvidence(d["mode"], from_json(d.get("value")), t)
+
+
+def calibration_to_json(c: Calibration) -> dict:
+    return {"tip": _floats(c.tip), "n": c.n, "mean": c.mean, "max": c.max, "loo": c.loo,
+            "time": c.time,
+            "pointings": [{"q": _floats(p.q), "pointer": _floats(p.pointer), "time": p.time}
+                          for p in c.pointings]}
+
+
+def calibration_from_json(d) -> Calibration:
+    if not isinstance(d, dict) or not isinstance(d.get("time"), str):
+        raise EvidenceError("a calibration needs tip, n, mean, max, loo and time")
+    pts = d.get("pointings", [])
+    if not isinstance(pts, list):
+        raise EvidenceError("calibration pointings must be a list")
+    ps = []
+    for p in pts:
+        if not isinstance(p, dict) or not isinstance(p.get("time"), str):
+            raise EvidenceError("a calibration pointing needs q, pointer and time")
+        ps.append(Pointing(_nums(p.get("q"), None, "q"), _nums(p.get("pointer"), 12, "pointer"),
+                           p["time"]))
+    return Calibration(_nums(d.get("tip"), 3, "tip"), int(_num(d.get("n"), "n")),
+                       _num(d.get("mean"), "mean"), _num(d.get("max"), "max"),
+                       _num(d.get("loo"), "loo"), d["time"], tuple(ps))
