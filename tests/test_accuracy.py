@@ -225,3 +225,59 @@ def test_refit_keeps_children_with_their_father(arm):
     r("hand bend v 0 0.5 6; hand touch fiducial; setfid; n:←bracket; refit")
     out = r.output[-1]
     assert "HOLE" in out and "moved with its father" in out
+
+
+FROM4 = ("hand touch fiducial from v 0 0 -1\nhand touch fiducial from v 0.5 0 -0.866\n"
+         "hand touch fiducial from v -0.25 0.433 -0.866\nhand touch fiducial from v -0.25 -0.433 -0.866\n")
+
+
+def test_calibrate_finds_the_bent_tip(arm):
+    r = session(arm)
+    r("hand bend v 0.8 -0.5 5.5\n" + FROM4 + "calibrate 4")
+    assert np.allclose(r.node("pointer").xf.p, [0.8, -0.5, 5.5], atol=1e-9)
+    assert r.output[-1].startswith("calibrate 4: POINTER's tip is V 0.8 -0.5 5.5 in ARM's frame")
+    assert not r.s.queue
+    r("show pointer")
+    assert "calibrated by calibrate 4" in r.output[-1]
+
+
+def test_calibrate_with_noise_and_the_pointings(arm):
+    r = session(arm)
+    r("set noise 0.01; set seed 2; hand bend v 0.3 0.2 5.8\n" + FROM4 +
+      "hand touch fiducial from v 0.3 0.3 -0.9\nhand touch fiducial from v -0.5 0 -0.866\n"
+      "calibrate 6")
+    err = np.linalg.norm(r.node("pointer").xf.p - [0.3, 0.2, 5.8])
+    assert 0 < err < 0.1
+    cal = r.node("pointer").evidence
+    assert cal.n == 6 and len(cal.pointings) == 6 and cal.loo > 0
+
+
+@pytest.mark.parametrize("text, words", [
+    ("hand touch fiducial\n" * 4 + "calibrate 4", "apart"),
+    ("hand touch fiducial from v 0 0 -1\n" * 4 + "calibrate 4", "apart"),
+    (FROM4.replace("fiducial from v 0 0 -1", "bracket from v 0 0 -1") + "calibrate 4",
+     "different points"),
+])
+def test_calibrate_refuses_and_changes_nothing(arm, text, words):
+    r = session(arm)
+    before = r.node("pointer").xf
+    *queue, last = text.strip().split("\n")
+    r("\n".join(queue))
+    e = r.fails(last)
+    assert words in e.message
+    assert r.node("pointer").xf == before and r.node("pointer").evidence is None
+    assert len(r.s.queue) == 4            # the queue is as it was
+
+
+def test_calibration_is_saved_and_loaded(arm, tmp_path):
+    r = session(arm)
+    r("hand bend v 0.8 -0.5 5.5\n" + FROM4 + "calibrate 4; new part")
+    path = tmp_path / "m.json"
+    r(f'n:←world; save "{path}"')
+    assert json.loads(path.read_text())["calibration"]["n"] == 4
+    r2 = session(arm)
+    assert not np.allclose(r2.node("pointer").xf.p, [0.8, -0.5, 5.5])
+    r2(f'load "{path}"')
+    assert np.allclose(r2.node("pointer").xf.p, [0.8, -0.5, 5.5])
+    assert "the calibration saved in" in r2.output[-1]
+    assert r2.node("pointer").evidence.n == 4
