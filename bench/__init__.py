@@ -10,7 +10,8 @@ Groups (``--only NAME``): ``lang`` (check and fmt throughput), ``startup`` (star
 ``ptr check``/``fmt``/``run``), ``run`` (a whole ``ptr run``, statements per second), ``editor`` (editor and arithmetic
 statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 ``al`` (AL compilation), ``ik`` (inverse kinematics beside Drake's SNOPT), ``accuracy``
-(pointing accuracy of record×3 + construct beside theory).
+(pointing accuracy of record×3 + construct beside theory), ``fits`` (fit circle/plane/frame
+beside the Cramér–Rao bound, predicted against true errors, calibrate 4/8 beside theory).
 """
 
-GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy")
+GROUPS = ("lang", "startup", "run", "editor", "al", "models", "ik", "accuracy", "fits")

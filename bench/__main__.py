@@ -73,6 +73,9 @@ def _run_group(name: str, quick: bool, log):
     if name == "accuracy":
         from .accuracy import accuracy
         return accuracy(quick, log), ""
+    if name == "fits":
+        from .fits_bench import fits_group
+        return fits_group(quick, log), ""
     raise ValueError(name)
 
 
