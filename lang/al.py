@@ -466,15 +466,18 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
             decl_groups.append(group)
             objects.append(f"ASSERT FORM (TYPE, {name}, OBJECT);")
             loc = world.abs_loc(node)
+            frames.extend(_evidence_comment(name, node, units))
             frames.append(f"{name} {arrow} {trans_text('FRAME', loc.R, loc.p, unit_word, digits, cache)};")
         else:
             group.append(name)
             subparts.append(f"ASSERT FORM (SUBPART, {parent_al}, {name});")
             xf = node.xf
             if node.how == INDEPENDENT:
+                frames.extend(_evidence_comment(name, node, units))
                 frames.append(f"{name} {arrow} {trans_text('FRAME', xf.R, xf.p, unit_word, digits, cache)};")
             else:
                 mode = "RIGIDLY" if node.how == RIGID else "NONRIGIDLY"
+                affixes.extend(_evidence_comment(name, node, units))
                 affixes.append(f"AFFIX {name} TO {parent_al} {mode}\n"
                                f"    AT {trans_text('TRANS', xf.R, xf.p, unit_word, digits, cache)};")
         c = node.son
@@ -497,6 +500,21 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
             out.append("")
             out.extend(section)
     return "\n".join(out) + "\n"
+
+
+def _evidence_comment(name: str, node: Node, units: str) -> list[str]:
+    """A comment with the predicted error of a node taught by a fit (an extension); none for
+    a node without evidence, so models without it compile as before."""
+    ev = getattr(getattr(node, "evidence", None), "ev", None)
+    st = getattr(ev, "stats", None)
+    if st is None:
+        return []
+    per = {"inches": 0.0254, "cm": 0.01, "mm": 0.001, "m": 1.0}[units]
+    what = f"{ev.op} {ev.params[0]}" if ev.op == "fit" else ev.op
+    if st.origin_err is None:
+        return [f"{{ {name}: {what} of {st.n} points, no redundancy: no predicted error }}"]
+    return [f"{{ {name}: {what} of {st.n} points; predicted error (1 sigma): origin "
+            f"{st.origin_err / per:.3g} {units}, axes {st.axes_err_deg:.3g} deg }}"]
 
 
 def _note_left_out(world: World, node: Node, left_out: list[str]) -> None:

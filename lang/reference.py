@@ -60,7 +60,23 @@ HELP: dict[str, tuple[str, str]] = {
     "hand": ("hand touch FRAME [v x y z] | hand joints j1…j6 | hand bend v x y z — the person",
              "The simulated operator: touch a scene frame (scene lists them) with the physical "
              "pointer tip, or move the joints (degrees, d3 in length units); carried out at the "
-             "next free/joy.  hand bend bends the pointer at once."),
+             "next free/joy.  hand bend bends the pointer at once.  hand touch FRAME … from v dx "
+             "dy dz: the pointer's shaft along that direction (FRAME's axes, tip first)."),
+    "fit": ("s:fit point|line|plane|circle N / fit frame I J K [AB] — a trans from N points",
+            "Pops N vectors (S:[N−1] the oldest) and pushes one trans: point (the mean), line "
+            "(+z along it, oldest to newest), plane (+z the normal, on R:'s +z side), circle (the "
+            "centre of a rim: +z its normal), frame (construct on three averaged groups).  Types "
+            "out the residuals and, above the minimum, the predicted one-sigma error of the "
+            "origin and the axes.  An extension."),
+    "calibrate": ("calibrate N — the pointer's tip from N ≥ 4 touches of one point",
+                  "Carries out N queued touches (hand touch FRAME from v …, directions 20° or "
+                  "more apart) or hand-guided frees, solves the tip in ARM's frame by least "
+                  "squares (the 4-point TCP method) and stores it as POINTER's XF; types out the "
+                  "mean and max residual and the leave-one-out predicted tip error.  An extension."),
+    "refit": ("refit [SPEC] — recompute the structure's locations from their raw pointings",
+              "Every node at SPEC (default N:) whose location came from record, construct or a "
+              "fit is recomputed from its evidence with today's POINTER; the typeout says how "
+              "far each node moved.  An extension."),
     "scene": ("scene — list the scene frames (for hand touch)", "Lists each frame and where it is."),
     "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N",
             "Units convert every location and vector; noise is the pointing noise (one standard "
@@ -122,8 +138,9 @@ OPERATORS: dict[str, str] = {
     "dpart": "dpart — pops a trans, pushes its displacement (a vector)",
     "rpart": "rpart — pops a trans, pushes its rotation (a trans without displacement)",
     "vtrans": "vtrans — pops a vector, pushes the trans that translates by it",
-    "construct": "construct — pops three points (origin, a point on +z, a point in the xz-plane), "
-                 "pushes the frame they define",
+    "construct": "construct [AB] — pops three points (origin, a point on +z, a point in the "
+                 "xz-plane), pushes the frame they define; construct AB: the second point on +A, "
+                 "the third in the AB-plane on the +B side (construct xy: origin, +X, XY-plane)",
     "xpart": "xpart — pops a vector, pushes its x component",
     "ypart": "ypart — pops a vector, pushes its y component",
     "zpart": "zpart — pops a vector, pushes its z component",

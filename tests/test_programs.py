@@ -155,3 +155,27 @@ def test_every_program_is_in_canonical_form():
     files = sorted(str(p) for p in PROGRAMS.rglob("*.ptr"))
     r = ptr("fmt", "--check", *files)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_accurate_teaches_with_fits_and_says_how_wrong_each_node_is():
+    r = ptr("run", str(PROGRAMS / "accurate.ptr"))
+    assert r.returncode == 0, r.stderr
+    out = r.stdout
+    assert "calibrate 6: POINTER's tip is V 0.8" in out
+    assert "refit WORLD: 7 nodes from evidence" in out
+    shown = re.findall(r"\n(WORLD\.[A-Z.]+)\n(?:.*\n){2}  evidence: (fit \w+) of \d+ points.*\n"
+                       r".*predicted error \(1σ\): origin ([0-9.e-]+) inches, axes ([0-9.e-]+)°", out)
+    assert [s[0] for s in shown] == ["WORLD.BRACKET", "WORLD.BRACKET.HANDLE", "WORLD.BRACKET.BORE",
+                                     "WORLD.BEAM", "WORLD.BEAM.BORE", "WORLD.BOLT",
+                                     "WORLD.BOLT.GRASP"]
+    assert [s[1] for s in shown].count("fit circle") == 2
+    assert all(0 < float(s[2]) < 0.05 and 0 < float(s[3]) < 5 for s in shown), shown
+    got = al_statements(out)    # close to the memo's declarations, after the refit
+    m = re.search(r"VECTOR\(([-0-9.]+),([-0-9.]+),([-0-9.]+)\)\*INCHES", got["BRACKET"])
+    assert np_close([float(x) for x in m.groups()], [20, 40, 0], 0.1), got["BRACKET"]
+    m = re.search(r"VECTOR\(([-0-9.]+),([-0-9.]+),([-0-9.]+)\)\*INCHES", got["BRACKET_BORE"])
+    assert np_close([float(x) for x in m.groups()], [5.1, 2, 0], 0.1), got["BRACKET_BORE"]
+
+
+def np_close(a, b, tol):
+    return max(abs(x - y) for x, y in zip(a, b)) < tol
