@@ -126,7 +126,9 @@ def x_fit(self, st: A.Fit) -> None:
         counts.append(int(c))
     n = sum(counts)
     what = f"fit {st.kind}"
-    self._need(reg, n, what)
+    have = len(self.stacks[reg])
+    if have < n:   # the checker's words
+        raise PtrRuntimeError(f"{what} needs {n} vectors on {reg}:, which has {have}")
     vals = self.stacks[reg][-n:]
     for i, v in enumerate(reversed(vals)):
         if not isinstance(v, Vector):

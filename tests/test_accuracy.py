@@ -98,7 +98,7 @@ def test_construct_ab_and_its_typeout():
     ("a:←v 0 0 0; a:←v 1 1 1; a:←v 2 2 2", "fit circle 3", "collinear"),
     ("a:←v 0 0 0; a:←v 1 1 1; a:←v 2 2 2; a:←v 3 3 3", "fit plane 4", "collinear"),
     ("a:←v 1 1 1; a:←v 1 1 1", "fit line 2", "coincide"),
-    ("a:←v 1 1 1; a:←v 1 1 1", "fit line 3", "needs 3 values"),
+    ("a:←v 1 1 1; a:←v 1 1 1", "fit line 3", "needs 3 vectors on A:, which has 2"),
     ("a:←v 0 0 0; a:←v 0 0 1; a:←v 0 0 2", "construct xy", "collinear"),
     ("a:←v 0 0 0; a:←v 1 0 0; a:←t 0 0 0 1 1 1", "fit plane 3", "pops 3 vectors"),
 ])
