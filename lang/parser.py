@@ -17,12 +17,13 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from . import ast as A
-from .errors import Pos, PtrError, PtrSyntaxError, Source
+from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
 from .fastparse import parse_fast
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
-new rigid nonrigid independent kill copy merge purge free joy save load al use edit print show set
+new rigid nonrigid independent kill copy merge purge free joy save load al export use edit print
+show set
 hand scene fit calibrate refit macro end v t pop exch getdad getson getybro getebro cross neg inverse magn dpart
 rpart vtrans construct xpart ypart zpart amove dmove
 """.split())
@@ -34,7 +35,7 @@ NAV_MOVES = {"∧": "dad", "/\\": "dad", "getdad": "dad",
 
 OP_NAMES = {"--": "neg", "neg": "neg", "+": "+", "-": "-", "*": "*", "/": "/"}
 
-SETTINGS = ("units", "noise", "seed")
+SETTINGS = ("units", "noise", "seed", "speed")
 
 # What a user would call each token, for "expected …" messages.
 TOKEN_WORDS = {
@@ -108,7 +109,7 @@ class _Build(Transformer):
     def _num(self, tok: Token) -> A.Number:
         x = float(tok.value)
         if not math.isfinite(x):
-            raise self._err(f"the number {tok.value} is too large", tok,
+            raise self._err(f"the number {clip(tok.value)} is too large", tok,
                             "numbers must be below about 1.8e308")
         return A.Number(x, self._p(tok))
 
@@ -283,7 +284,14 @@ class _Build(Transformer):
     # -- input/output ---------------------------------------------------------
     def path(self, children):
         (tok,) = children
-        return tok.value[1:-1] if tok.type == "STRING" else tok.value
+        text = tok.value[1:-1] if tok.type == "STRING" else tok.value
+        bad = text.find("\0")
+        if bad >= 0:  # no file can be named so: say so here, for check and run alike
+            at = bad + (1 if tok.type == "STRING" else 0)
+            raise PtrSyntaxError("a file name cannot hold a NUL character",
+                                 Pos(self.src, tok.line, tok.column + at),
+                                 hint="remove the NUL byte from the name")
+        return text
 
     def save(self, children):
         return A.Save(children[1], pos=self._p(children[0]))
@@ -293,6 +301,17 @@ class _Build(Transformer):
 
     def al(self, children):
         return A.Al(children[1] if len(children) > 1 else None, pos=self._p(children[0]))
+
+    def export(self, children):
+        kw, fmt = children[0], children[1]
+        if fmt.type == "PARAM":
+            what = self._param(fmt)
+        else:
+            what = fmt.value.lower()
+            if what not in A.EXPORT_FORMATS:
+                raise self._err(f"there is no export format {fmt.value!r}", fmt,
+                                "formats are: " + ", ".join(A.EXPORT_FORMATS))
+        return A.Export(what, children[2] if len(children) > 2 else None, pos=self._p(kw))
 
     def use(self, children):
         return A.Use(children[1], pos=self._p(children[0]))
@@ -311,7 +330,7 @@ class _Build(Transformer):
         setting = name_tok.value.lower()
         if setting not in SETTINGS:
             raise self._err(f"there is no setting {name_tok.value!r}", name_tok,
-                            "settings are: units, noise, seed")
+                            "settings are: units, noise, seed, speed")
         if setting == "units":
             if not (value.type == "NAME" and value.value.lower() in A.UNITS):
                 raise self._err("set units takes inches, cm, mm or m", value)
@@ -442,7 +461,7 @@ def _describe(tok: Token) -> str:
         return "end of input"
     if tok.type == "_NL":
         return "end of line"
-    return repr(tok.value)
+    return repr(clip(tok.value))
 
 
 def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:

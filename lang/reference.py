@@ -4,11 +4,11 @@ explains PTR (the REPL's ``help``, the language server's hover, ``ptr doc``).
 ``HELP`` maps a topic to (the one line shown in lists and on hover, more text
 for ``help TOPIC``); ``HELP_ALIASES`` maps the other words and spellings onto
 their topic; ``OPERATORS`` gives each operator of the arithmetic section its
-own line.  :func:`describe` is the one line for any word or symbol.
+own line, ``REGISTERS`` each cursor and stack.  :func:`describe` is the one line for any word or symbol.
 """
 from __future__ import annotations
 
-__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "describe", "topic_of"]
+__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "REGISTERS", "describe", "topic_of"]
 
 # topic → (one line for the list, more for 'help TOPIC'); aliases map onto topics.
 HELP: dict[str, tuple[str, str]] = {
@@ -78,13 +78,20 @@ HELP: dict[str, tuple[str, str]] = {
               "fit is recomputed from its evidence with today's POINTER; the typeout says how "
               "far each node moved.  An extension."),
     "scene": ("scene — list the scene frames (for hand touch)", "Lists each frame and where it is."),
-    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N",
+    "set": ("set units inches|cm|mm|m / set noise SIGMA / set seed N / set speed FRACTION",
             "Units convert every location and vector; noise is the pointing noise (one standard "
-            "deviation, length units); seed seeds it."),
+            "deviation, length units); seed seeds it; speed (an extension) is the fraction of the "
+            "arm's maximum speed computer-made motions move at (0 < FRACTION ≤ 1, default 0.1)."),
     "save": ("save FILE / load FILE — the structure at N: to/from a file",
              "save writes the subtree at N: (WORLD for everything); load affixes it independent "
              "under WORLD and pushes N:."),
     "al": ("al [FILE] — AL declarations for the structure at N:", "Without FILE, prints them."),
+    "export": ("export FORMAT [FILE] — the structure at N: as sdf, urdf, directives or tf "
+               "(extension)",
+               "sdf: an SDFormat model of frames; urdf: links and fixed joints; directives: Drake "
+               "model directives (add_frame); tf: a ROS 2 bag of /tf_static (a folder: FILE is "
+               "needed).  Lengths in metres; names as in the AL declarations.  Without FILE, "
+               "prints the text.  See docs/exports.md."),
     "use": ("use FILE — load a library of macro definitions", "Only macro definitions may be in it."),
     "macro": ("macro NAME $p … = stmt; stmt   or   macro NAME $p … (lines) end",
               "Defines a macro; NAME arg … calls it.  $p stands for a number, name or value."),
@@ -148,6 +155,20 @@ OPERATORS: dict[str, str] = {
     "dmove": HELP["amove"][0],
 }
 _OP_SPELLINGS = {"--": "neg"}
+
+# Each register on its own (the cursor topic's text, one register a line).
+REGISTERS: dict[str, str] = {
+    "N": "N: — a cursor: the node worked on",
+    "D": "D: — a cursor: the dad, to which rigid / nonrigid / independent affix N:",
+    "P": "P: — a cursor: the root under which names are looked up",
+    "R": "R: — a cursor: the reference frame of the motions (amove, dmove)",
+    "M": "M: — a cursor: the frame that moves (ARM at the start)",
+    "T": "T: — a cursor: the top of the tree in the display",
+    "K": "K: — the killed structures: kill pushes one, k:↑ brings the last one back",
+    "A": "A: — a stack of values (100 deep)",
+    "B": "B: — a stack of values (100 deep)",
+    "O": "O: — the oops stack: the last 10 values popped off A: and B:",
+}
 
 
 def topic_of(word: str) -> str | None:
