@@ -44,6 +44,7 @@ TERMINALS = (
 )
 # The keywords this module parses (each where the grammar has it).
 HANDLED = frozenset("new kill copy merge purge free joy save load al use edit print show set "
+                    "fit calibrate refit "
                     "hand scene macro end v t".split())
 _grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
 
@@ -306,8 +307,50 @@ class _Fast:
         if k == "OP":
             if reg is not None and reg not in "AB":
                 raise _Bail
-            return A.Op(reg, OP_NAMES.get(val, val.lower()), pos=pos)
+            name = OP_NAMES.get(val, val.lower())
+            axes = None
+            if self.peek() == "NAME":       # construct AB (an extension)
+                if name != "construct" or self.val.lower() not in A.AXES:
+                    raise _Bail
+                axes = self.val.lower()
+                self.peeked = False
+            return A.Op(reg, name, pos=pos, axes=axes)
+        if k == "NAME" and val.lower() == "fit":
+            return self.fit(reg, pos)
         raise _Bail
+
+    def fit(self, reg, pos: Pos) -> A.Fit:
+        """``s:fit KIND N`` / ``fit frame I J K [AB]`` (an extension), as parser.py builds it."""
+        if reg is not None and reg not in "AB":
+            raise _Bail
+        k, kind, _ = self.take()
+        kind = kind.lower()
+        if k != "NAME" or kind not in A.FIT_KINDS:
+            raise _Bail
+        args = []
+        while self.peek() not in ("NL", "SEMI", "END"):
+            args.append(self.take())
+        axes = None
+        if args and args[-1][0] == "NAME":
+            if kind != "frame" or args[-1][1].lower() not in A.AXES:
+                raise _Bail
+            axes = args.pop()[1].lower()
+        if len(args) != (3 if kind == "frame" else 1):
+            raise _Bail
+        counts = []
+        for k, val, p in args:
+            if k == "PARAM":
+                counts.append(A.Param(val[1:].upper(), p))
+            elif k == "NUMBER":
+                n = self.num(val, p)
+                if n.value != int(n.value) or n.value < 1:
+                    raise _Bail
+                counts.append(n)
+            else:
+                raise _Bail
+        if kind != "frame" and type(counts[0]) is A.Number and counts[0].value < A.FIT_MINIMUM[kind]:
+            raise _Bail
+        return A.Fit(reg, kind, tuple(counts), axes, pos=pos)
 
     def keyword(self, kw: str, pos: Pos):
         if kw == "new":
@@ -376,6 +419,15 @@ class _Fast:
             return A.Set(setting, value, pos=pos)
         if kw == "hand":
             return self.hand(pos)
+        if kw == "fit":
+            return self.fit(None, pos)
+        if kw == "calibrate":
+            count = self.atom()
+            if type(count) is A.Number and (count.value != int(count.value) or count.value < 4):
+                raise _Bail
+            return A.Calibrate(count, pos=pos)
+        if kw == "refit":
+            return A.Refit(self.spec() if self.peek() in ("NAME", "PARAM", "REG") else None, pos=pos)
         raise _Bail  # macro, in the wrong place
 
     def hand(self, pos: Pos):
@@ -409,9 +461,12 @@ class _Fast:
             if not args or not isinstance(args[0], (str, A.Param)):
                 raise _Bail
             rest = args[1:]
+            direction = None
+            if len(rest) >= 2 and rest[-2] == "from" and isinstance(rest[-1], A.VectorLit):
+                direction, rest = rest[-1], rest[:-2]
             if len(rest) > 1 or (rest and not isinstance(rest[0], A.VectorLit)):
                 raise _Bail
-            return A.HandTouch(args[0], rest[0] if rest else None, pos=pos)
+            return A.HandTouch(args[0], rest[0] if rest else None, pos=pos, direction=direction)
         if action == "joints":
             if len(args) != 6 or not all(isinstance(v, (A.Number, A.Param)) for v in args):
                 raise _Bail

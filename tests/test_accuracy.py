@@ -281,3 +281,16 @@ def test_calibration_is_saved_and_loaded(arm, tmp_path):
     assert np.allclose(r2.node("pointer").xf.p, [0.8, -0.5, 5.5])
     assert "the calibration saved in" in r2.output[-1]
     assert r2.node("pointer").evidence.n == 4
+
+
+@pytest.mark.parametrize("text, how", [
+    ("construct xy", "fast"), ("a:construct zx; b:←1", "fast"), ("construct x", "error"),
+    ("hand touch bracket from v 0 0 -1", "fast"), ("hand touch x v 1 2 3 from v 0 0 -1", "fast"),
+    ("hand touch x from", "error"), ("b:fit frame 2 2 $k xy", "fast"), ("fit circle 2", "error"),
+    ("fit point 1.5", "error"), ("calibrate 4", "fast"), ("calibrate 3", "error"),
+    ("calibrate $n", "fast"), ("refit", "fast"), ("refit n:", "fast"), ("n:fit plane 3", "error"),
+    ("fit plane 3 xy", "error"), ("hand touch x from v 0 0 1 from v 1 1 1", "error"),
+])
+def test_the_fast_parser_reads_the_new_statements_as_lark_does(text, how):
+    from test_fastparse import compare
+    assert compare(text) == how
