@@ -9,7 +9,8 @@ A ``Session()`` with the arm and the default workstation, ``set noise σ`` (σ =
   y ∈ {0, 2}), then ``fit plane 6``;
 * **frame**: the bracket's origin, a point 2 inches up its +z and one 2 inches along +x, each
   touched twice, then ``fit frame 2 2 2``;
-* **calibrate 4 / 8**: the pointer bent to (0.3, 0.2, 5.8) inches, the fiducial touched from 4
+* **calibrate 4 / 8** (after the fits; the fits run with the pointer as built and POINTER
+  exact): the pointer bent to (0.3, 0.2, 5.8) inches, the fiducial touched from 4
   (or 8) directions 35° off vertical (90° or 45° apart round it), then ``calibrate N``.
 
 Each fit's error is measured against the truth (``session.arm.frame_pose``) as the rms over
@@ -86,9 +87,14 @@ def fits_group(quick: bool, log) -> list[Figure]:
     frame_text = ("hand touch bracket; record\n" * 2 + "hand touch bracket v 0 0 2; record\n" * 2
                   + "hand touch bracket v 2 0 0; record\n" * 2 + "fit frame 2 2 2")
     o, pz, px = bracket.p, (bracket * _v(0, 0, 2)).v, (bracket * _v(2, 0, 0)).v
+    tip0 = s.arm.tip_offset / s.metres          # the pointer as built, and POINTER exact
+    reset = (f"hand bend v {tip0[0]:.17g} {tip0[1]:.17g} {tip0[2]:.17g}\n"
+             f"@pointer←t 0 0 0 {tip0[0]:.17g} {tip0[1]:.17g} {tip0[2]:.17g}")
     figs: list[Figure] = []
     for sigma in NOISES:
-        run(f"set noise {sigma:g}\nset seed {int(sigma * 1000) + 7}")
+        # the fits measure the pointing alone: the pointer as built, POINTER exact (the
+        # calibrations below bend it)
+        run(reset + f"\nset noise {sigma:g}\nset seed {int(sigma * 1000) + 7}")
         cases = (
             ("fit circle 8", rim_text, rim_true.mean(axis=0), circle_aim,
              T.circle_crb(bore.p, circle_aim[:, 2], RIM_RADIUS,

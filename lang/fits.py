@@ -257,7 +257,7 @@ def _fit_circle(P, Rref, _counts, _axes):
     cu, r = _hyper_circle(u)
     c = c0 + cu[0] * e1 + cu[1] * e2
     # Gauss-Newton on the 3-D geometric distance: parameters (δc, δn in the plane, δr)
-    for _ in range(50):
+    for _ in range(30):
         h, dr, inplane, rho = _circle_residuals(P, c, n, r)
         if np.any(rho < 1e-12 * max(r, 1e-300)):
             break
@@ -275,8 +275,8 @@ def _fit_circle(P, Rref, _counts, _axes):
         n = n + step[3] * e1 + step[4] * e2
         n /= np.linalg.norm(n)
         r = r + step[5]
-        if float(np.linalg.norm(step)) <= 1e-15 * max(r, float(np.linalg.norm(c)), 1.0):
-            break
+        if float(np.linalg.norm(step)) <= 1e-12 * max(r, 1e-300):
+            break   # Gauss-Newton converges fast here: a few steps
     if not (r > 0 and math.isfinite(r)):
         raise FitError("the points define no circle")
     h, dr, _, _ = _circle_residuals(P, c, n, r)

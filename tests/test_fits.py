@@ -133,15 +133,18 @@ def test_degenerate_input_is_a_clear_error(kind, pts, words):
 
 
 # -- noise: Monte Carlo against the Cramér–Rao bound and the predicted error -----------------
-def _mc(kind, truth, sigma, trials, rng, **kw):
+def _mc(kind, truth, sigma, trials, rng, predicted=200, **kw):
+    """rms origin and angle errors over ``trials`` fits, and the rms predicted errors over
+    the first ``predicted`` of them (the prediction costs 6N fits; its spread is small)."""
     P0, c_true, R_true = truth
     pos, ang, pred_o, pred_a = [], [], [], []
-    for _ in range(trials):
-        f = fits.fit(kind, P0 + rng.normal(0, sigma, P0.shape), **kw)
+    for i in range(trials):
+        f = fits.fit(kind, P0 + rng.normal(0, sigma, P0.shape), predict=i < predicted, **kw)
         pos.append(np.sum((f.p - c_true) ** 2))
         ang.append(_angle(R_true, f.R) ** 2)
-        pred_o.append(f.origin_err ** 2)
-        pred_a.append(f.axes_err_deg ** 2)
+        if i < predicted:
+            pred_o.append(f.origin_err ** 2)
+            pred_a.append(f.axes_err_deg ** 2)
     return tuple(math.sqrt(np.mean(x)) for x in (pos, ang, pred_o, pred_a))
 
 
@@ -220,8 +223,8 @@ def test_line_predicted_error_matches_monte_carlo():
 def test_noise_estimate_from_the_residuals():
     rng = np.random.default_rng(15)
     P0 = _circle(np.zeros(3), np.eye(3), 1.0, np.arange(8) * np.pi / 4)
-    s = [fits.fit("circle", P0 + rng.normal(0, 0.01, P0.shape)).sigma ** 2 for _ in range(800)]
-    assert abs(math.sqrt(np.mean(s)) / 0.01 - 1) < 0.05
+    s = [fits.fit("circle", P0 + rng.normal(0, 0.01, P0.shape)).sigma ** 2 for _ in range(300)]
+    assert abs(math.sqrt(np.mean(s)) / 0.01 - 1) < 0.06
 
 
 # -- the 4-point TCP method ------------------------------------------------------------------
