@@ -85,7 +85,7 @@ class _Snapshot:
 class Session:
     """One session: run statements, keep state, talk to the arm."""
 
-    def __init__(self, *, arm="default", scene: str | None = None,
+    def __init__(self, *, arm="default", scene: str | None = None, arm_spec=None,
                  out: Callable[[str], None] | None = None,
                  warn: Callable[[PtrError], None] | None = None,
                  interactive: bool = False, search_path=(), base_dir: Path | None = None,
@@ -95,14 +95,16 @@ class Session:
         self.interactive = interactive
         self.base_dir = base_dir
         self.view_url: str | None = None
+        self.tree_view = None        # the 3-D view's drawing of the tree (runtime/view.py)
         if arm == "default":
             from pointing.runtime.arms.sim import SimulatedArm  # Drake is imported only here
             meshcat = None
-            if view:  # the 3-D view: Drake's Meshcat, served on localhost
-                from pydrake.geometry import Meshcat
-                meshcat = Meshcat()
+            if view:  # the 3-D view: Drake's Meshcat, served on 127.0.0.1 only
+                from pointing.runtime.view import TreeView, open_meshcat
+                meshcat = open_meshcat()
                 self.view_url = meshcat.web_url()
-            arm = SimulatedArm(scene, meshcat=meshcat)
+                self.tree_view = TreeView(meshcat)
+            arm = SimulatedArm(scene, arm=arm_spec, meshcat=meshcat)
             if meshcat is not None:
                 # look at the table from the front left, above the arm's base
                 base = arm.base_pose[:3, 3]
@@ -142,6 +144,7 @@ class Session:
         self.cursors["M"] = [self.node_arm]
         self.cursors["K"] = []
         self.stacks: dict[str, list[Value]] = {s: [] for s in A.STACKS}
+        self.redraw_view()
 
     # -- units and the arm ----------------------------------------------------
     @property
@@ -263,11 +266,28 @@ class Session:
             self._restore(snap)
             self._unbend()
             self.sync_arm()
+            self.redraw_view()
             raise
         else:
             self.world.commit()
+            self.redraw_view()
         finally:
             self._in_statement, self._rng_saved = False, None
+
+    def close(self) -> None:
+        """Let go of the arm and the 3-D view.  Call it on the thread that made the session:
+        Drake's Meshcat may be destroyed only there."""
+        import gc
+        if self.has_arm:
+            self.arm.close()
+        self.tree_view = None
+        self.arm, self.has_arm = NoArm(), False
+        gc.collect()           # Drake's diagrams are reference cycles: collect them here
+
+    def redraw_view(self) -> None:
+        """Draw the tree in the 3-D view, if there is one (it never raises)."""
+        if self.tree_view is not None:
+            self.tree_view.update(self)
 
     def _unbend(self) -> None:
         """Undo a ``hand bend`` of the failed statement: the simulated person's bend is
@@ -690,27 +710,34 @@ class Session:
                                      direction=direction))
 
     def joints_si(self, values) -> np.ndarray:
-        """θ1 θ2 d3 θ4 θ5 θ6 in degrees and length units → radians and metres."""
-        q = np.array([math.radians(v) for v in values], float)
-        q[2] = values[2] * self.metres
-        return q
+        """Joint values in degrees (revolute) and the session's unit (prismatic: the Stanford
+        arm's d3) → radians and metres."""
+        kinds = self.arm.joint_kinds
+        return np.array([v * self.metres if k == "prismatic" else math.radians(v)
+                         for v, k in zip(values, kinds)], float)
 
     def joints_user(self, q) -> list[float]:
-        out = [math.degrees(v) for v in q]
-        out[2] = float(q[2]) / self.metres
-        return out
+        kinds = self.arm.joint_kinds
+        return [float(v) / self.metres if k == "prismatic" else math.degrees(v)
+                for v, k in zip(q, kinds)]
 
     def _x_HandJoints(self, st: A.HandJoints) -> None:
         if self.has_arm and not self.arm.simulated_operator:
             raise PtrRuntimeError(f"hand joints: {self.arm.name} is a live robot; no simulated person "
                                   "pushes it", hint="guide it by hand instead: free, then Enter "
                                   "when it is there")
+        dof, kinds = self.arm.dof, self.arm.joint_kinds
+        if len(st.values) != dof:
+            names = " ".join(("d" if k == "prismatic" else "θ") + str(i + 1)
+                             for i, k in enumerate(kinds))
+            raise PtrRuntimeError(f"hand joints: {self.arm.name} has {dof} joints, so hand "
+                                  f"joints takes {dof} numbers ({names}), not {len(st.values)}")
         q = self.joints_si([self._atom(a) for a in st.values])
         lo, hi = self.arm.joint_limits
         lo_u, hi_u = self.joints_user(lo), self.joints_user(hi)
-        for i in range(6):
+        for i in range(dof):
             if not (lo[i] - 1e-12 <= q[i] <= hi[i] + 1e-12):
-                unit = self.units if i == 2 else "degrees"
+                unit = self.units if kinds[i] == "prismatic" else "degrees"
                 raise PtrRuntimeError(
                     f"joint {i + 1} value {st.values[i].value:g} is outside its range "
                     f"{lo_u[i]:g} … {hi_u[i]:g} {unit}", st.values[i].pos)
@@ -872,10 +899,9 @@ class Session:
         if st.path is None:
             self.out(exports.export_text(self.world, root, st.format, self.units).rstrip("\n"))
             return
-        try:
-            count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
-        except OSError as e:
-            raise PtrRuntimeError(f"cannot write {st.path}: {e.strerror or e}") from None
+        count = exports.export_file(self.world, root, st.format, self._path(st.path), self.units)
+        for note in count.notes:
+            self._warn(PtrError(note, st.pos, severity="warning"))
         d = exports.dialect(st.format)
         self.out(f"wrote {d.description} for {self.world.path(root)} ({count} frame"
                  f"{'s' if count != 1 else ''}, metres) to {st.path}")

@@ -6,10 +6,13 @@ from pointing.lang.reference import HELP, HELP_ALIASES  # the one table of descr
 __all__ = ["HELP", "HELP_ALIASES", "help_text"]
 
 
-def help_text(word: str = "", table=None) -> str:
+def help_text(word: str = "", table=None, view_url: str | None = None) -> str:
+    """``help`` (the list; with the 3-D view's address if there is one) or ``help WORD``."""
     if not word:
         lines = ["Commands (help WORD tells more; help keys lists the keys):"]
         lines += [f"  {HELP[t][0]}" for t in HELP]
+        if view_url:
+            lines.append(f"The 3-D view is at {view_url} (open it in a browser on this computer).")
         return "\n".join(lines)
     key = word.lower()
     topic = key if key in HELP else HELP_ALIASES.get(key)

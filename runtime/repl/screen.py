@@ -67,7 +67,9 @@ class Screen:
     jog mode, and the worker thread that runs statements."""
 
     def __init__(self, core: ReplCore, *, input=None, output=None, history=None,
-                 full_screen: bool = True):
+                 full_screen: bool = True, executor: ThreadPoolExecutor | None = None):
+        """``executor`` is the one worker thread that runs statements; give the one the
+        session was made on (Drake's Meshcat may be called only from that thread)."""
         from prompt_toolkit.application import Application
         from prompt_toolkit.buffer import Buffer
         from prompt_toolkit.data_structures import Point
@@ -92,7 +94,10 @@ class Screen:
         self.log: list[tuple[str, str]] = []
         self.pending: deque = deque()
         self.busy = False
-        self.confirm: str | None = None
+        self.confirm: str | None = None     # "quit" or "motion": a question on the screen
+        self._motion: tuple | None = None   # (plan, event, answer) while a motion is asked about
+        if s.has_arm:
+            s.confirm = self._confirm_motion  # a live arm's motions wait for Enter here
         self.accepted = 0
         self.tree_scroll: int | None = None
         self.exit_status = 0
@@ -100,7 +105,8 @@ class Screen:
         self._tree_drawn = self.view         # what the regions last drew
         self._log_drawn = 0
         self.loop: asyncio.AbstractEventLoop | None = None
-        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
+        self._own_executor = executor is None
+        self.executor = executor or ThreadPoolExecutor(max_workers=1, thread_name_prefix="ptr-worker")
         self.jogger = Jogger(core, refresh=self._refresh_from_worker, note=self.note,
                              cancel=self.cancel)
         self.jogger.closing = lambda: self.app.is_done
@@ -206,26 +212,49 @@ class Screen:
         return self.jogger.panel(self.view.units, self.view.joints)
 
     def _confirm_fragments(self):
+        if self.confirm == "motion" and self._motion is not None:
+            return [("", f" {self._motion[0].text}? Enter: go · any other key: no (nothing moves)"
+                         " · Ctrl-C stops it once it moves ")]
         path = self.core.journal.path if self.core.journal else None
         where = " (the journal has them)" if path else ""
         return [("", f" Unsaved changes since the last save{where}. Leave anyway? y/n ")]
 
-    def _status_fragments(self):
+    def status_text(self, width: int | None = None) -> str:
+        """The status line, fitted to ``width`` columns (the terminal's; 80 if unknown):
+        what matters most is kept, the rest dropped, never wrapped."""
         v = self.view
-        bits = []
-        if self.core.journal is not None:
-            bits.append(f"journal {self.core.journal.path}")
-        else:
-            bits.append("no journal")
-        bits.append(f"units {v.units}")
+        if width is None:
+            try:
+                width = self.app.output.get_size().columns
+            except Exception:  # pragma: no cover - a dummy output
+                width = 80
+        width = max(width or 80, 20)
+        must = []
+        if self.jog is not None:
+            must.append("jog mode: Enter stops the arm, Ctrl-C cancels")
+        elif self.busy:
+            must.append("running…")
         if v.queued:
-            bits.append(f"{v.queued} hand action{'s' if v.queued != 1 else ''} queued")
+            must.append(f"{v.queued} hand action{'s' if v.queued != 1 else ''} queued")
         if v.dirty:
-            bits.append("unsaved changes")
-        if self.busy and self.jog is None:
-            bits.append("running…")
-        bits.append("help · Tab completes · Ctrl-D leaves")
-        return [("", " " + " | ".join(bits))]
+            must.append("unsaved")
+        must.append(v.units)
+        url = self.core.session.view_url
+        optional = []
+        if url:
+            optional.append("view " + url.replace("http://", ""))
+        journal = self.core.journal
+        optional.append(f"journal {journal.path.name}" if journal is not None else "no journal")
+        optional.append("help · Tab · Ctrl-D leaves")
+        bits = list(must)
+        for extra in optional:
+            if len(" " + " | ".join(bits + [extra])) <= width:
+                bits.append(extra)
+        line = " " + " | ".join(bits)
+        return line if len(line) <= width else line[: width - 1] + "…"
+
+    def _status_fragments(self):
+        return [("", self.status_text())]
 
     # -- output (any thread) ---------------------------------------------------
     def _add_log(self, style: str, text: str) -> None:
@@ -253,7 +282,7 @@ class Screen:
 
     # -- keys ------------------------------------------------------------------
     def _bindings(self, jogging, confirming):
-        from prompt_toolkit.filters import has_completions
+        from prompt_toolkit.filters import Condition, has_completions
         from prompt_toolkit.key_binding import ConditionalKeyBindings, KeyBindings, merge_key_bindings
         from prompt_toolkit.key_binding.defaults import load_key_bindings
         from prompt_toolkit.keys import Keys
@@ -282,6 +311,7 @@ class Screen:
             self.buffer.complete_previous()
 
         @kb.add("c-c")
+        @kb.add(Keys.SIGINT)            # kill -INT from outside: the same as Ctrl-C
         def _(event):
             self._interrupt()
 
@@ -305,19 +335,32 @@ class Screen:
         # Jog mode: the keys move the arm; everything else is ignored.
         self.jogger.add_bindings(kb, jogging)
 
-        @kb.add("y", filter=confirming)
-        @kb.add("Y", filter=confirming)
+        quitting = Condition(lambda: self.confirm == "quit")
+        asking = Condition(lambda: self.confirm == "motion")
+
+        @kb.add("y", filter=quitting)
+        @kb.add("Y", filter=quitting)
         def _(event):
             self.confirm = None
             self._leave()
 
-        @kb.add("n", filter=confirming)
-        @kb.add("N", filter=confirming)
-        @kb.add("escape", filter=confirming)
-        @kb.add("enter", filter=confirming)
+        @kb.add("n", filter=quitting)
+        @kb.add("N", filter=quitting)
+        @kb.add("escape", filter=quitting)
+        @kb.add("enter", filter=quitting)
         def _(event):
             self.confirm = None
             self.note("(staying)")
+
+        # A live arm's computer-made motion: Enter starts it, any other key refuses it.
+        @kb.add("enter", filter=asking)
+        def _(event):
+            self._answer_motion(True)
+
+        @kb.add(Keys.Any, filter=asking)
+        @kb.add("escape", filter=asking)
+        def _(event):
+            self._answer_motion(False)
 
         @kb.add(Keys.Any, filter=confirming)
         def _(event):
@@ -422,7 +465,7 @@ class Screen:
     def _repl_command(self, name: str, arg: str) -> bool:
         """Run help/quit/exit; True if the interpreter is leaving."""
         if name == "help":
-            self._out(help_text(arg, self.core.session.table))
+            self._out(help_text(arg, self.core.session.table, view_url=self.core.session.view_url))
             return False
         return self._request_quit()
 
@@ -439,7 +482,37 @@ class Screen:
         if not self.app.is_done:
             self.app.exit(result=self.exit_status)
 
+    def _confirm_motion(self, plan) -> bool:
+        """The session's confirm (on the worker thread): ask on the screen, wait for the key."""
+        if self.loop is None or self.app.is_done or self.cancel.is_set():
+            return False
+        done = threading.Event()
+        answer: list[bool] = []
+        self.note(f"the robot will {plan.text}")
+
+        def ask():
+            self._motion = (plan, done, answer)
+            self.confirm = "motion"
+            self.app.invalidate()
+        self.loop.call_soon_threadsafe(ask)
+        while not done.wait(0.1):
+            if self.app.is_done:
+                return False
+        return bool(answer and answer[0])
+
+    def _answer_motion(self, go: bool) -> None:
+        if self._motion is None:
+            return
+        _, done, answer = self._motion
+        self._motion, self.confirm = None, None
+        answer.append(go)
+        self.note("(moving)" if go else "(declined: nothing moved)")
+        done.set()
+
     def _interrupt(self) -> None:
+        if self.confirm == "motion":
+            self._answer_motion(False)
+            return
         if self.jog is not None:
             self.jogger.cancel()
             self.cancel.set()
@@ -451,6 +524,8 @@ class Screen:
         if self.busy:
             self.cancel.set()
             self.pending.clear()
+            if self.core.session.has_arm:
+                self.core.session.arm.stop()     # a live arm stops at once (safe from here)
             self.note("^C (stopping at the next motion)")
             return
         if self.buffer.text:
@@ -477,7 +552,8 @@ class Screen:
             result = await self.app.run_async()
         finally:
             self.jogger.abandon()
-            self.executor.shutdown(wait=True)
+            if self._own_executor:
+                self.executor.shutdown(wait=True)
         return result if isinstance(result, int) else 0
 
     def run(self) -> int:
