@@ -332,7 +332,10 @@ def test_ptr_run_with_the_fr3(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm", "fr3",
                         str(script)], capture_output=True, text=True, cwd=tmp_path)
     assert p.returncode == 1
-    assert p.stdout.startswith("T 0 0 ") and " 20 40 " in p.stdout.replace("20.000000000000004", "20")
+    # construct types out that three points give no redundancy (issue 12), then print a:
+    first, printed = p.stdout.split("\n")[:2]
+    assert first.startswith("construct: three points give no redundancy")
+    assert printed.startswith("T 0 0 ") and " 20 40 " in printed.replace("20.000000000000004", "20")
     assert "t.ptr:4:1: error: hand joints: Franka FR3 (simulated) has 7 joints" in p.stderr
     p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "run", "--arm",
                         str(tmp_path / "nosuch.urdf"), "-"], input="print 1\n",
