@@ -126,7 +126,7 @@ def test_symbols_are_the_macros_of_the_file():
     syms = ide.symbols(an)
     assert [(s.name, s.detail) for s in syms] == [
         ("point3", "macro point3 $frame"), ("teach", "macro teach $name $frame"),
-        ("feature", "macro feature $name $frame"), ("calibrate", "macro calibrate")]
+        ("feature", "macro feature $name $frame"), ("fidcal", "macro fidcal")]
     assert (syms[0].range.line, syms[0].range.end_line, syms[0].range.end_col) == (11, 19, 4)
     assert (syms[0].selection.line, syms[0].selection.col, syms[0].selection.end_col) == (11, 7, 13)
 

@@ -35,9 +35,9 @@ def test_teach_library():
     assert "- calls `record` (built in)" in point3
     assert "- called by `teach`, `feature`" in point3
     assert "- calls `point3` (line 11)" in section(md, "teach")
-    assert "- calls `setfid` (built in)" in section(md, "calibrate")
+    assert "- calls `setfid` (built in)" in section(md, "fidcal")
     assert [line for line in md.splitlines() if line.startswith("## ")] == [
-        "## point3", "## teach", "## feature", "## calibrate"]
+        "## point3", "## teach", "## feature", "## fidcal"]
 
 
 def test_builtin_library():

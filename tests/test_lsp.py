@@ -219,7 +219,7 @@ def test_completion_hover_definition_references_symbols_formatting(tmp_path):
             # document symbols: the macros of a file
             syms = await c.text_document_document_symbol_async(T.DocumentSymbolParams(
                 text_document=T.TextDocumentIdentifier(uri=lib_uri)))
-            assert [x.name for x in syms] == ["point3", "teach", "feature", "calibrate"]
+            assert [x.name for x in syms] == ["point3", "teach", "feature", "fidcal"]
             assert syms[0].detail == "macro point3 $frame"
             # formatting: ptr fmt's text
             _, _ = await s.open(tmp_path / "ugly.ptr", "NEW  Bracket;a:<-  2.50\n")
