@@ -53,6 +53,14 @@ LINK_LABELS = {
 
 #: The bendy pointer as built: 6 in of coat-hanger wire straight along z of ARM's frame.
 NOMINAL_TIP_OFFSET = np.array([0.0, 0.0, 6 * INCH])
+#: The pointer's collision shape: a capsule round the wire, from where it leaves its mount
+#: (the Stanford arm's pointer block is SHAFT_BLOCK along the mount's z) straight to the tip as
+#: bent, less the last TIP_FREE, which may touch (that is what pointing is).  Everything else
+#: of it may not pass through a part.
+SHAFT_BLOCK = 0.02
+SHAFT_RADIUS = 0.0015
+TIP_FREE = 0.01
+SHAFT_LABEL = "the pointer's shaft"
 #: Where the default workstation welds the arm base (DH frame 0), world axes.
 DEFAULT_BASE_POSITION = np.array([25 * INCH, 22 * INCH, 0.0])
 
@@ -236,7 +244,9 @@ class SimulatedArm(Manipulator):
                     as_pose(spec.pointer, "the pointer mount")
                 if not self._stanford:
                     self._add_pointer_visual(plant, flange)
+                self._shaft_id = self._register_shaft(plant, flange)
                 plant.Finalize()
+                self._shaft_mount = self._mount_shaft(plant, flange, self._shaft_id)
             except ArmError:
                 raise
             except Exception as exc:
@@ -275,6 +285,11 @@ class SimulatedArm(Manipulator):
         self._nominal_tip = (self._pointer_mount[:3, :3] @ NOMINAL_TIP_OFFSET
                              + self._pointer_mount[:3, 3])
         self._tip_offset = self._nominal_tip.copy()
+        self._X_BF = flange.GetFixedPoseInBodyFrame().GetAsMatrix4()
+        block = SHAFT_BLOCK if self._stanford else 0.0
+        self._shaft_root = self._pointer_mount[:3, :3] @ np.array([0.0, 0.0, block]) \
+            + self._pointer_mount[:3, 3]
+        self._shape_shaft(self._tip_offset)
         self._rng = np.random.default_rng(0)
         self._frames = self._collect_scene_frames()
         if self._stanford:
@@ -388,8 +403,8 @@ class SimulatedArm(Manipulator):
         self._weight = np.array([2.0 if k == "prismatic" else 1.0 for k in kinds])
 
     def _add_pointer_visual(self, plant, flange) -> None:
-        """The bendy pointer's wire, drawn nominal and straight (visual only: it is what
-        touches parts, so it has no collision geometry)."""
+        """The bendy pointer's wire, drawn nominal and straight (its collision shape is the
+        shaft, see `_shape_shaft`)."""
         from pydrake.geometry import Cylinder
         from pydrake.math import RigidTransform
         X_BF = flange.GetFixedPoseInBodyFrame().GetAsMatrix4()
@@ -503,13 +518,74 @@ class SimulatedArm(Manipulator):
         """The physical pointer tip in ARM's frame."""
         return self._tip_offset.copy()
 
-    def bend(self, offset) -> None:
-        """The person bends the pointer: its physical tip is now at `offset` in ARM's frame."""
+    def bend(self, offset, check: bool = True) -> None:
+        """The person bends the pointer: its physical tip is now at `offset` in ARM's frame.
+        The shaft follows the bend; one that would pass through a part is refused (unless
+        not `check`: putting back the shape a failed statement bent)."""
         offset = as_vector(offset, 3, "the pointer tip offset")
         if np.linalg.norm(offset) > 1.0:
             raise ArmError(f"a pointer {self.length_text(np.linalg.norm(offset))} long is not "
                            f"a bendy pointer (at most {self.length_text(1.0)})", "input")
+        old = self._tip_offset
+        self._shape_shaft(offset)
+        if check:
+            hits = [pair for pair in self.collision_pairs() if SHAFT_LABEL in pair]
+            if hits:
+                self._shape_shaft(old)
+                parts = ", ".join(b if a == SHAFT_LABEL else a for a, b in hits)
+                raise ArmError(f"the pointer cannot be bent so here: its shaft would pass "
+                               f"through {parts}", "collision")
         self._tip_offset = offset
+
+    @staticmethod
+    def _register_shaft(plant, flange):
+        """The pointer's collision geometry on ARM's link (shaped by `_shape_shaft`)."""
+        from pydrake.geometry import Capsule
+        from pydrake.math import RigidTransform
+        from pydrake.multibody.plant import CoulombFriction
+        return plant.RegisterCollisionGeometry(flange.body(), RigidTransform(),
+                                               Capsule(SHAFT_RADIUS, 1e-4), "pointer_shaft",
+                                               CoulombFriction(0.5, 0.5))
+
+    @staticmethod
+    def _mount_shaft(plant, flange, shaft_id) -> list:
+        """What the shaft never collides with: its own link (the flange and the block it
+        leaves) and the link before it (the forearm round the wrist)."""
+        body = flange.body()
+        mount = list(plant.GetCollisionGeometriesForBody(body))
+        for j in plant.GetJointIndices(body.model_instance()):
+            joint = plant.get_joint(j)
+            if joint.child_body().index() == body.index():
+                mount += list(plant.GetCollisionGeometriesForBody(joint.parent_body()))
+        return [g for g in mount if g != shaft_id]
+
+    def _shape_shaft(self, offset: np.ndarray) -> None:
+        """Make the shaft's capsule run from SHAFT_ROOT towards the tip at `offset`, ending
+        TIP_FREE short of it, in both of the diagram's contexts."""
+        from pydrake.geometry import Capsule
+        from pydrake.math import RigidTransform
+        root = self._shaft_root
+        v = np.asarray(offset, float) - root
+        length = float(np.linalg.norm(v))
+        usable = length - TIP_FREE - SHAFT_RADIUS   # the capsule's end cap stops TIP_FREE short
+        X_FG = np.eye(4)
+        if usable <= 1e-4:  # a tip in or at the mount: no shaft outside it
+            shape = Capsule(SHAFT_RADIUS, 1e-4)
+            X_FG[:3, 3] = root / 2
+        else:
+            u = v / length
+            shape = Capsule(SHAFT_RADIUS, usable)
+            X_FG[:3, :3] = rot_between(np.array([0.0, 0.0, 1.0]), u)
+            X_FG[:3, 3] = root + u * (usable / 2)
+        X = RigidTransform(self._X_BF @ X_FG)
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+        sg, source = self._scene_graph, self._plant.get_source_id()
+        keep_out = CollisionFilterDeclaration().ExcludeBetween(GeometrySet([self._shaft_id]),
+                                                               GeometrySet(self._shaft_mount))
+        for root in (self._context, self._work):
+            ctx = sg.GetMyMutableContextFromRoot(root)
+            sg.ChangeShape(ctx, source, self._shaft_id, shape, X)
+            sg.collision_filter_manager(ctx).Apply(keep_out)  # a new shape comes unfiltered
 
     # --- Kinematics ---------------------------------------------------------------------
     def arm_pose(self, q=None) -> np.ndarray:
@@ -692,6 +768,8 @@ class SimulatedArm(Manipulator):
         return self._plant.get_geometry_query_input_port().Eval(self._work_plant)
 
     def _geometry_name(self, inspector, geometry_id) -> str:
+        if geometry_id == self._shaft_id:
+            return SHAFT_LABEL
         body = self._plant.GetBodyFromFrameId(inspector.GetFrameId(geometry_id))
         if body is None:
             return inspector.GetName(geometry_id)
