@@ -35,6 +35,7 @@ from .common import Figure, clock
 
 NOISES = (0.01, 0.03, 0.1)          # inches, one standard deviation
 RIM_RADIUS = 1.0                    # inches
+RIM_OUT = -0.6                      # inches along the bore's z: 0.6 out of it, clear of the plate
 PHIS = np.arange(8) * math.pi / 4
 GRID = [(x, y) for y in (0.0, 2.0) for x in (0.0, 2.0, 4.0)]
 BEND = (0.3, 0.2, 5.8)              # inches: the physical tip for the calibrations
@@ -77,8 +78,8 @@ def fits_group(quick: bool, log) -> list[Figure]:
     bore = to_in(s.arm.frame_pose("bracket::bore"))
     bracket = to_in(s.arm.frame_pose("bracket"))
     rim_text = "".join(f"hand touch bracket::bore v {RIM_RADIUS * math.cos(a):.12g} "
-                       f"{RIM_RADIUS * math.sin(a):.12g} 0; record\n" for a in PHIS) + "fit circle 8"
-    rim_true = np.array([(bore * _v(RIM_RADIUS * math.cos(a), RIM_RADIUS * math.sin(a), 0)).v
+                       f"{RIM_RADIUS * math.sin(a):.12g} {RIM_OUT:g}; record\n" for a in PHIS) + "fit circle 8"
+    rim_true = np.array([(bore * _v(RIM_RADIUS * math.cos(a), RIM_RADIUS * math.sin(a), RIM_OUT)).v
                          for a in PHIS])
     circle_aim = _frame_up(bore.R[:, 2])
     grid_text = "".join(f"hand touch bracket v {x:g} {y:g} 0; record\n" for x, y in GRID) + "fit plane 6"
@@ -97,8 +98,9 @@ def fits_group(quick: bool, log) -> list[Figure]:
         run(reset + f"\nset noise {sigma:g}\nset seed {int(sigma * 1000) + 7}")
         cases = (
             ("fit circle 8", rim_text, rim_true.mean(axis=0), circle_aim,
-             T.circle_crb(bore.p, circle_aim[:, 2], RIM_RADIUS,
-                          [math.atan2(*(circle_aim.T @ (p - bore.p))[[1, 0]]) for p in rim_true],
+             T.circle_crb(rim_true.mean(axis=0), circle_aim[:, 2], RIM_RADIUS,
+                          [math.atan2(*(circle_aim.T @ (p - rim_true.mean(axis=0)))[[1, 0]])
+                           for p in rim_true],
                           sigma, xref=np.array([1.0, 0, 0]))),
             ("fit plane 6", grid_text, grid_true.mean(axis=0), plane_aim,
              T.plane_crb(grid_true, sigma)),

@@ -174,7 +174,8 @@ def test_accurate_teaches_with_fits_and_says_how_wrong_each_node_is():
     m = re.search(r"VECTOR\(([-0-9.]+),([-0-9.]+),([-0-9.]+)\)\*INCHES", got["BRACKET"])
     assert np_close([float(x) for x in m.groups()], [20, 40, 0], 0.1), got["BRACKET"]
     m = re.search(r"VECTOR\(([-0-9.]+),([-0-9.]+),([-0-9.]+)\)\*INCHES", got["BRACKET_BORE"])
-    assert np_close([float(x) for x in m.groups()], [5.1, 2, 0], 0.1), got["BRACKET_BORE"]
+    # the rim was touched 0.6 inch out of the bore (clear of the plate): BORE is on its axis there
+    assert np_close([float(x) for x in m.groups()], [5.1, 2, 0.6], 0.1), got["BRACKET_BORE"]
 
 
 def np_close(a, b, tol):
