@@ -10,6 +10,14 @@ def fmt_number(x: float, digits: int | None = None) -> str:
     if x != x or x in (_INF, -_INF):  # never raises: a value that overflowed still prints
         return "nan" if x != x else ("inf" if x > 0 else "-inf")
     if digits is not None:
+        if 0 <= digits <= 12 and 1e-4 <= abs(x) < 10.0 ** (15 - digits):
+            # The same text, faster: '%.*f' rounds as round() does (correctly, to the nearest
+            # decimal), and a decimal of at most 15 digits is its own shortest repr.
+            text = "%.*f" % (digits, x)
+            if "." in text:
+                text = text.rstrip("0").rstrip(".")
+            if text not in ("0", "-0") and abs(float(text)) >= 1e-4:
+                return text
         x = round(x, digits)
     if x == 0.0:
         return "0"
