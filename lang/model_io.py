@@ -253,7 +253,9 @@ def _loads(text: str, path: str) -> tuple[World, Node, str]:
     nodes = doc.get("nodes")
     if not isinstance(nodes, list) or not nodes:
         raise ModelFileError(path, '"nodes" must be a non-empty list')
-    fast = _read_fast(nodes)
+    plain = doc.get("calibration") is None and \
+        not any(isinstance(n, dict) and "evidence" in n for n in nodes)
+    fast = _read_fast(nodes) if plain else None   # evidence: the node-by-node reader
     if fast is not None:
         return fast + (units,)
     world = World()

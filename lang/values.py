@@ -194,6 +194,7 @@ class Trans:
         t = object.__new__(cls)
         object.__setattr__(t, "R", R)
         object.__setattr__(t, "p", p)
+        object.__setattr__(t, "ev", None)
         return t
 
     # -- constructors ---------------------------------------------------------
@@ -264,16 +265,21 @@ class Trans:
 class Vector:
     """A 3-vector (length in the session's unit)."""
 
-    __slots__ = ("v",)
+    __slots__ = ("v", "ev")
     kind = "vector"
 
-    def __init__(self, x, y=None, z=None):
+    def __init__(self, x, y=None, z=None, ev=None):
         if y is None:
             arr = np.array(x, dtype=float).reshape(3)
         else:
             arr = np.array([x, y, z], dtype=float)
         arr.setflags(write=False)
         object.__setattr__(self, "v", arr)
+        object.__setattr__(self, "ev", ev)   # evidence (lang/evidence.py); equality ignores it
+
+    def with_ev(self, ev) -> "Vector":
+        """The same vector, carrying evidence ``ev``."""
+        return Vector(self.v, ev=ev)
 
     def __setattr__(self, *_):
         raise AttributeError("values are immutable")
@@ -314,16 +320,21 @@ class Trans:
     ``t.inverse()`` inverts.
     """
 
-    __slots__ = ("R", "p")
+    __slots__ = ("R", "p", "ev")
     kind = "trans"
 
-    def __init__(self, R=None, p=None):
+    def __init__(self, R=None, p=None, ev=None):
         Rm = np.eye(3) if R is None else np.array(R, dtype=float).reshape(3, 3)
         pv = np.zeros(3) if p is None else np.array(p, dtype=float).reshape(3)
         Rm.setflags(write=False)
         pv.setflags(write=False)
         object.__setattr__(self, "R", Rm)
         object.__setattr__(self, "p", pv)
+        object.__setattr__(self, "ev", ev)   # evidence (lang/evidence.py); equality ignores it
+
+    def with_ev(self, ev) -> "Trans":
+        """The same trans, carrying evidence ``ev``."""
+        return Trans(self.R, self.p, ev=ev)
 
     def __setattr__(self, *_):
         raise AttributeError("values are immutable")
@@ -335,6 +346,7 @@ class Trans:
         t = object.__new__(cls)
         object.__setattr__(t, "R", R)
         object.__setattr__(t, "p", p)
+        object.__setattr__(t, "ev", None)
         return t
 
     # -- constructors ---------------------------------------------------------
