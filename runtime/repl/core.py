@@ -457,7 +457,9 @@ class ReplCore:
         if np.array_equal(q0, q1):
             return
         m = self._metres(units0)
-        if not s.arm.simulated_operator:   # a live robot: say where it is
+        if not s.arm.simulated_operator:   # a live robot: say where it is, if it really moved
+            if np.max(np.abs(q1 - q0)) < 1e-4:  # (its readings differ by ~1e-5 rad at rest)
+                return
             self._write([f"# the robot moved during a statement that failed; it is now at joints "
                          f"{_degrees_text(q1)}°"])
             return
