@@ -13,8 +13,9 @@ statements on big trees), ``models`` (save, load and ``ptr al`` of big models),
 kinematics beside Drake's SNOPT), ``ik_fr3`` (the FR3's IK from far seeds beside Drake's plain
 IK), ``accuracy`` (pointing accuracy of record×3 + construct beside theory), ``lsp`` (the
 language server's start-up and its diagnostics latency after an edit), ``franka`` (the live FR3
-driver on franky-sim: a state read, a short motion).
+driver on franky-sim: a state read, a short motion), ``fits`` (fit circle/plane/frame beside the
+Cramér–Rao bound, predicted against true errors, calibrate 4/8 beside theory).
 """
 
 GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "ik_fr3",
-          "accuracy", "lsp", "franka")
+          "accuracy", "lsp", "franka", "fits")
