@@ -320,6 +320,20 @@ class HandBend:
 
 
 @dataclass(frozen=True, slots=True)
+class HandList:
+    """``hand`` alone: list the queued operator actions (an extension)."""
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class HandClear:
+    """``hand clear``: empty the queue of operator actions (an extension)."""
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
 class Scene:
     pos: Pos = _pos()
     via: tuple = _via()

@@ -391,6 +391,9 @@ class _Checker:
             self._atom(a)
         self.state.queue.append(("hand joints", st.pos, st.via, self.anchor))
 
+    def _hand_clear(self, st: A.HandClear) -> None:
+        self.state.queue.clear()
+
     def _hand_bend(self, st: A.HandBend) -> None:
         self._value(st.offset, [])
 
@@ -448,7 +451,8 @@ class _Checker:
         A.Assign: _assign, A.Pop: _pop, A.Exchange: _exchange, A.Navigate: _navigate,
         A.Op: _op, A.Store: _store, A.New: _new, A.Kill: _kill, A.Copy: _copy, A.Purge: _purge,
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
-        A.HandJoints: _hand_joints, A.HandBend: _hand_bend, A.Set: _set, A.Edit: _edit,
+        A.HandJoints: _hand_joints, A.HandBend: _hand_bend,
+        A.HandClear: _hand_clear, A.Set: _set, A.Edit: _edit,
         A.Print: _print, A.Show: _show, A.Export: _export, A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }

@@ -153,6 +153,8 @@ class _Text:
         A.HandTouch: _hand_touch,
         A.HandJoints: lambda s, st: "hand joints " + " ".join(s.atom(a) for a in st.values),
         A.HandBend: lambda s, st: "hand bend " + s.value(st.offset),
+        A.HandList: lambda s, st: "hand",
+        A.HandClear: lambda s, st: "hand clear",
         A.Scene: lambda s, st: "scene",
         A.MacroCall: _call,
         A.MacroDef: lambda s, st: s.macro_line(st) if not st.block else s._macro_head(st),

@@ -285,9 +285,15 @@ class _Build(Transformer):
         return children[0]
 
     def hand(self, children):
+        if len(children) == 1:
+            return A.HandList(pos=self._p(children[0]))
         kw, action_tok, args = children
         action = action_tok.value.lower()
         pos = self._p(kw)
+        if action == "clear":
+            if args:
+                raise self._err("hand clear takes nothing after it", action_tok)
+            return A.HandClear(pos=pos)
         if action == "touch":
             if not args or not isinstance(args[0], (Token, A.Param)):
                 raise self._err("hand touch takes a scene frame, then optionally v x y z",
@@ -314,7 +320,8 @@ class _Build(Transformer):
                 raise self._err("hand bend takes a vector: hand bend v x y z", action_tok)
             return A.HandBend(args[0], pos=pos)
         raise self._err(f"there is no hand action {action_tok.value!r}", action_tok,
-                        "hand actions are: touch, joints, bend")
+                        "hand actions are: touch, joints, bend; hand alone lists the queue, "
+                        "hand clear empties it")
 
     def hand_args(self, children):
         return list(children)

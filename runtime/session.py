@@ -38,7 +38,7 @@ from pointing.lang.parser import parse
 from pointing.lang.registers import START, Defaults, resolve
 from pointing.lang.tree import HOW_BY_NAME, INDEPENDENT, SYSTEM, SYSTEM_NAMES, Node, initial_world
 from pointing.lang.values import (IDENTITY, Scalar, Trans, Value, ValueError_, Vector, binary,
-                                  construct, is_finite, type_name, unary)
+                                  construct, fmt_number, is_finite, type_name, unary)
 from pointing.runtime.arms.base import ArmError, Confirm
 
 UNIT_METRES = model_io.UNIT_METRES
@@ -118,6 +118,9 @@ class Session:
         self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
         self._in_statement = False
         self.queue: list[HandAction] = []
+        # Queued actions that could not be carried out in the statement running (or the last
+        # one): they leave the queue even though the statement fails (LANGUAGE.md).
+        self.dropped: list[HandAction] = []
         self.table = builtin_table()
         self.expander = Expander(self.table, search_path, warn=self._warn)
         self.defaults: Defaults = START
@@ -246,6 +249,7 @@ class Session:
         base_dir = base_dir if base_dir is not None else self.base_dir
         snap = self._snapshot()
         self._tip0 = None            # the physical pointer before this statement bent it
+        self.dropped = []
         self.world.begin()
         self._rng_saved, self._in_statement = None, True
         try:
@@ -260,6 +264,8 @@ class Session:
         except BaseException:
             self.world.rollback()
             self._restore(snap)
+            if self.dropped:         # an action that cannot be done never jams the queue
+                self.queue = [a for a in self.queue if not any(a is d for d in self.dropped)]
             self._unbend()
             self.sync_arm()
             self.redraw_view()
@@ -655,18 +661,47 @@ class Session:
                 hint="in a script, say what the person does first: hand touch FRAME, or "
                      "hand joints j1 … j6")
         action = self.queue.pop(0)
-        if action.kind == "touch":
-            frame = self._arm_call(lambda: self.arm.frame_pose(action.frame))
-            point = frame[:3, :3] @ action.offset_m + frame[:3, 3]
-            q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
-        else:
-            q = action.q
-        self._arm_call(lambda: self.arm.person_moves_to(q))
+        try:
+            if action.kind == "touch":
+                frame = self._arm_call(lambda: self.arm.frame_pose(action.frame))
+                point = frame[:3, :3] @ action.offset_m + frame[:3, 3]
+                q = self._arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
+            else:
+                q = action.q
+            self._arm_call(lambda: self.arm.person_moves_to(q))
+        except PtrError as e:
+            self.dropped.append(action)
+            raise PtrRuntimeError(f"{e.message}; {self.action_text(action)} (queued at line "
+                                  f"{action.pos.line}) was dropped from the queue", hint=e.hint
+                                  or "queue another hand action; hand lists the queue") from None
         self.sync_arm()
         if self.after_motion:
             self.after_motion()
 
     _x_Joy = _x_Free
+
+    def action_text(self, action: HandAction) -> str:
+        """A queued action as the statement that queues it, in the session's units."""
+        if action.kind == "touch":
+            off = np.asarray(action.offset_m if action.offset_m is not None else np.zeros(3))
+            tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off / self.metres)
+            return f"hand touch {action.frame}{tail}"
+        kinds = self.arm.joint_kinds if self.has_arm else ()
+        vals = [float(v) / self.metres if k == "prismatic" else math.degrees(float(v))
+                for v, k in zip(action.q, kinds)]
+        return "hand joints " + " ".join(fmt_number(v) for v in vals)
+
+    def _x_HandList(self, st: A.HandList) -> None:
+        if not self.queue:
+            self.out("no hand action is queued")
+            return
+        lines = [f"{len(self.queue)} hand action{'s' if len(self.queue) != 1 else ''} queued "
+                 "(the next free or joy carries out the first):"]
+        lines += [f"  {i + 1}. {self.action_text(a)}" for i, a in enumerate(self.queue)]
+        self.out("\n".join(lines))
+
+    def _x_HandClear(self, st: A.HandClear) -> None:
+        self.queue = []
 
     def _x_HandTouch(self, st: A.HandTouch) -> None:
         if self.has_arm and not self.arm.simulated_operator:

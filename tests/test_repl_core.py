@@ -161,3 +161,49 @@ def test_history_goes_to_the_state_folder(state_home):
     h = _history()
     h.append_string("new bracket")
     assert "new bracket" in (state_home / "pointing" / "history").read_text()
+
+
+def test_a_hand_action_that_cannot_be_done_is_dropped_and_the_journal_agrees(workcell, tmp_path):
+    # The repro: the joints collide with the table; it used to jam every later record.
+    path = tmp_path / "j.ptr"
+    jr = J.Journal.create(path, J.Header())
+    core = ReplCore(Session(arm=workcell), journal=jr)
+    s = core.session
+    out, errors = [], []
+    status = run_pipe(core, _Lines(["hand joints 10 -40 30 0 45 0", "a:←1", "record",
+                                    "hand touch bracket", "record", "hand touch bracket::bore",
+                                    "hand touch bracket", "hand"]), _Sink(out), _Sink(errors))
+    assert status == 1 and len(errors) == 2 and "2 hand action(s) queued" in errors[1]
+    assert "would collide" in errors[0] and "hand joints 10 -40 30 0 45 0 (queued at line 1) " \
+        "was dropped from the queue" in errors[0]
+    assert [v.typeout()[:2] for v in s.stacks["A"]] == ["1", "V "]   # the second record ran
+    assert "2 hand actions queued" in out[-1] and "1. hand touch bracket::bore" in out[-1]
+    text = path.read_text()
+    assert "hand clear" in text
+    workcell.set_q(workcell.home_q)
+    again = ReplCore(Session(arm=workcell))
+    _, n = again.replay(text, str(path), lambda e: pytest.fail(e.render()))
+    assert n == 0
+    assert [a.frame for a in again.session.queue] == ["bracket::bore", "bracket"]
+
+
+def test_a_dropped_action_leaves_the_rest_of_the_queue_and_of_the_statement_undone(workcell):
+    s = Session(arm=workcell, out=lambda t: None)
+    assert s.run_text("hand joints 10 -40 30 0 45 0; hand touch bracket::bore") == 0
+    errors = []
+    assert s.run_text("macro af = a:←5; free\naf", on_error=errors.append) == 1
+    assert s.stacks["A"] == []                                # the statement was undone
+    assert [a.kind for a in s.queue] == ["touch"]             # less the dropped action
+    assert s.run_text("free") == 0 and s.queue == []
+    assert s.run_text("hand touch bracket; hand clear; hand") == 0 and s.queue == []
+
+
+def test_hand_and_hand_clear_parse_format_and_check():
+    from pointing.lang.checker import check_text
+    from pointing.lang.formatter import format_statement
+    stmts = parse("hand\nHAND Clear\n").statements
+    assert [type(x) for x in stmts] == [A.HandList, A.HandClear]
+    assert [format_statement(x) for x in stmts] == ["hand", "hand clear"]
+    diags = check_text("hand touch bracket; hand clear; free\n", "<t>")
+    assert any("nothing to do" in d.message for d in diags)
+    assert not check_text("hand touch bracket; hand; free\n", "<t>")

@@ -449,23 +449,26 @@ class ReplCore:
         return False
 
     def _journal_failed(self, q0, units0: str) -> None:
-        """A failed statement changed nothing, except where the arm is: journal that."""
+        """A failed statement changed nothing, except where the arm is and the hand actions
+        it could not carry out (dropped from the queue): journal those."""
         s = self.session
         if self.journal is None or self.replaying or q0 is None:
             return
         q1 = np.array(s.arm.q, dtype=float)
-        if np.array_equal(q0, q1):
+        moved = not np.array_equal(q0, q1)
+        if not moved and not s.dropped:
             return
         m = self._metres(units0)
         if not s.arm.simulated_operator:   # a live robot: say where it is
             self._write([f"# the robot moved during a statement that failed; it is now at joints "
                          f"{_degrees_text(q1)}°"])
             return
-        lines = ["# the arm moved during a statement that failed; these put it where it was left"]
-        queued = list(s.queue)  # as the failed statement left it (restored)
-        lines += ["free  # carry out a queued hand action, as the failed statement did"] * len(queued)
-        lines += [f"hand joints {_joint_text(q1, m, s.arm.joint_kinds)}", "free"]
-        for act in queued:
+        lines = ["# the arm moved during a statement that failed; these put it where it was left"
+                 if moved else "# a statement failed on a queued hand action, which was dropped"]
+        lines.append("hand clear  # the queue is re-made below, less what was dropped")
+        if moved:
+            lines += [f"hand joints {_joint_text(q1, m, s.arm.joint_kinds)}", "free"]
+        for act in s.queue:  # as the failed statement left it (restored, less the dropped)
             lines.append(self._action_text(act, m))
         self._write(lines)
 
