@@ -453,7 +453,8 @@ class _Checker:
         A.Load: _load, A.Free: _free, A.Joy: _free, A.HandTouch: _hand_touch,
         A.HandJoints: _hand_joints, A.HandBend: _hand_bend,
         A.HandClear: _hand_clear, A.Set: _set, A.Edit: _edit,
-        A.Print: _print, A.Show: _show, A.Export: _export, A.MacroCall: _leftover, A.MacroDef: _leftover,
+        A.Print: _print, A.Show: _show, A.Export: _export,
+        A.MacroCall: _leftover, A.MacroDef: _leftover,
         A.Use: _leftover,
     }
 
