@@ -239,7 +239,7 @@ def test_jog_frame_toggles_between_r_world_and_the_tool(workcell):
             after = s.world.abs_loc(s.node_pointer)
             out[frame] = (after.p - before.p, before.R)
             d.inp.send_text("f")
-            await asyncio.sleep(0.05)
+            await d.until(lambda f=frame: d.s.jogger.frame != f)
         d.inp.send_text("\r")
         await d.until(d.s.idle)
 
