@@ -129,6 +129,9 @@ def test_random_sessions_with_the_arm_are_all_or_nothing(sim_arm, lines):
         if errors:
             assert isinstance(errors[0], PtrError)
             after = state(r)
+            # A queued action that cannot be carried out leaves the queue (LANGUAGE.md,
+            # "Operator queue"); all else is put back.
+            before = before[:5] + (before[5] - len(r.s.dropped),) + before[6:]
             if np.array_equal(sim_arm.q, q0):
                 assert after == before, line
             else:  # a motion is physical and stays (ARM shows it); everything else is put back
