@@ -385,7 +385,7 @@ class Program:
 
 STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                    Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
-                   HandJoints, HandBend, Scene, MacroCall, MacroDef)
+                   HandJoints, HandBend, HandList, HandClear, Scene, MacroCall, MacroDef)
 
 MOTION_OPS = ("amove", "dmove")
 BINARY_OPS = ("+", "-", "*", "/", "cross")
