@@ -1,6 +1,7 @@
 """The saved-model format: a versioned JSON file holding one structure of the tree.
 
-Layout (version 1)::
+Layout (version 2; version 1 is the same without ``evidence`` and ``calibration``, which
+are optional: see docs/model-format.md and :mod:`pointing.lang.evidence`)::
 
     {
       "format": "pointing-model",
@@ -47,12 +48,14 @@ import re
 
 import numpy as np
 
+from . import evidence as E
 from . import fileio
 from .tree import HOW_BY_NAME, HOW_NAMES, INDEPENDENT, SYSTEM, Node, World
 from .values import Trans, angles_of, typeout_rounded
 
 FORMAT = "pointing-model"
-VERSION = 1
+VERSION = 2
+READS = (1, 2)
 MAX_BYTES = fileio.LIMITS["model"]
 NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 UNIT_METRES = {"inches": 0.0254, "cm": 0.01, "mm": 0.001, "m": 1.0}
@@ -80,7 +83,7 @@ class UnreadableModel(ModelFileError):
         return f"cannot read {self.path}: {self.reason}"
 
 
-def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
+def dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, list[str]]:
     """The file's text, and the names of system subtrees that were left out.
 
     Each node's line is what ``json.dumps`` writes for ``{"name", "dad", "how", "R", "p",
@@ -88,10 +91,10 @@ def dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
     ValueError, as json does with allow_nan=False), written out directly: about 5 µs a node
     instead of 40."""
     with _no_gc():
-        return _dumps(world, root, units)
+        return _dumps(world, root, units, calibration)
 
 
-def _dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
+def _dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, list[str]]:
     lines = []
     skipped = []
     index: dict[int, int] = {}
@@ -118,12 +121,19 @@ def _dumps(world: World, root: Node, units: str) -> tuple[str, list[str]]:
         if "n" in rs or "n" in ps:   # 'nan' or 'inf': finite floats are digits, '.', '-', 'e'
             raise ValueError("Out of range float values are not JSON compliant")
         t = _t_text(angles_of(r), p)
+        ev = ""
+        if isinstance(node.evidence, E.NodeEvidence):   # version 2: where XF came from
+            ev = ', "evidence": ' + json.dumps(E.node_to_json(node.evidence), allow_nan=False,
+                                               ensure_ascii=False)
         lines.append(f'{{"name": {enc(node.pname)}, "dad": {dad}, "how": "{how}", "R": [{rs}], '
-                     f'"p": [{ps}], "t": "{t}"}}')
+                     f'"p": [{ps}], "t": "{t}"{ev}}}')
     # one node per line: readable, diffable, and still one JSON document
     body = ",\n    ".join(lines)
     head = json.dumps({"format": FORMAT, "version": VERSION, "units": units})[:-1]
-    return f'{head}, "nodes": [\n    {body}\n]}}\n', skipped
+    tail = ""
+    if isinstance(calibration, E.Calibration):
+        tail = ',\n"calibration": ' + json.dumps(E.calibration_to_json(calibration), allow_nan=False)
+    return f'{head}, "nodes": [\n    {body}\n]{tail}}}\n', skipped
 
 
 _ZEROS = re.compile(r"\.?0+(?= |$)")
@@ -175,9 +185,11 @@ def _dumps_json(world: World, root: Node, units: str) -> tuple[str, list[str]]:
     return f'{head}, "nodes": [\n    {lines}\n]}}\n', skipped
 
 
-def save(world: World, root: Node, path: str | os.PathLike, units: str) -> list[str]:
-    """Write the structure at ``root`` atomically.  Returns skipped system subtrees."""
-    text, skipped = dumps(world, root, units)
+def save(world: World, root: Node, path: str | os.PathLike, units: str,
+         calibration=None) -> list[str]:
+    """Write the structure at ``root`` atomically (with the pointer's ``calibration``, if
+    given).  Returns skipped system subtrees."""
+    text, skipped = dumps(world, root, units, calibration)
     notes = write_atomic(path, text)
     return skipped + notes
 
@@ -231,9 +243,9 @@ def _loads(text: str, path: str) -> tuple[World, Node, str]:
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ModelFileError(path, f'not a saved model (no "format": "{FORMAT}")')
     version = doc.get("version")
-    if isinstance(version, bool) or version != VERSION:
+    if isinstance(version, bool) or version not in READS:
         raise ModelFileError(path, f"saved-model version {_shown(version)} is not one this program "
-                                   f"reads (it reads version {VERSION})")
+                                   f"reads (it reads versions {', '.join(map(str, READS))})")
     units = doc.get("units")
     if not isinstance(units, str) or units not in UNIT_METRES:
         raise ModelFileError(path, f"units {_shown(units)} is not one of "
@@ -241,7 +253,9 @@ def _loads(text: str, path: str) -> tuple[World, Node, str]:
     nodes = doc.get("nodes")
     if not isinstance(nodes, list) or not nodes:
         raise ModelFileError(path, '"nodes" must be a non-empty list')
-    fast = _read_fast(nodes)
+    plain = doc.get("calibration") is None and \
+        not any(isinstance(n, dict) and "evidence" in n for n in nodes)
+    fast = _read_fast(nodes) if plain else None   # evidence: the node-by-node reader
     if fast is not None:
         return fast + (units,)
     world = World()
@@ -277,6 +291,20 @@ def _loads(text: str, path: str) -> tuple[World, Node, str]:
             raise ModelFileError(path, f"nodes[{i}].dad must be the index of an earlier node, "
                                        f"not {_shown(dad)}")
         made.append(world.add(name, made[dad], HOW_BY_NAME[how], xf))
+    for i, n in enumerate(nodes):
+        if "evidence" in n:
+            if version < 2:
+                raise ModelFileError(path, f"nodes[{i}].evidence is not part of version {version}")
+            try:
+                made[i].evidence = E.node_from_json(n["evidence"])
+            except (E.EvidenceError, TypeError, ValueError) as e:
+                raise ModelFileError(path, f"nodes[{i}].evidence: {e}") from None
+    world.calibration = None
+    if doc.get("calibration") is not None:
+        try:
+            world.calibration = E.calibration_from_json(doc["calibration"])
+        except (E.EvidenceError, TypeError, ValueError) as e:
+            raise ModelFileError(path, f"calibration: {e}") from None
     assert root is not None
     return world, root, units
 

@@ -338,7 +338,10 @@ def test_ptr_run_with_the_fr3(tmp_path):
     assert p.returncode == 1
     # The plate's corner is touched tilted (straight down, the pointer's shaft would run down
     # the plate's edge, issue 15), so the frame is found to the IK's 1e-9, not to the last digit.
-    words = p.stdout.split()
+    # construct types out that three points give no redundancy (issue 12), then print a:
+    first, printed = p.stdout.split("\n")[:2]
+    assert first.startswith("construct: three points give no redundancy")
+    words = printed.split()
     assert words[0] == "T"
     found = Trans.from_angles(*map(float, words[1:7]))
     dp, da = distance(found, Trans.from_angles(0, 0, 0, 20, 40, 0))

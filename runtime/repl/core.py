@@ -475,6 +475,9 @@ class ReplCore:
         self._write(lines)
 
     def _action_text(self, act, metres: float) -> str:
+        if act.kind == "touch" and getattr(act, "direction", None) is not None:
+            return self.session.action_text(act) if metres == self.session.metres else \
+                f"hand touch {act.frame}"  # pragma: no cover - units cannot change in a failure
         if act.kind == "touch":
             off = np.asarray(act.offset_m if act.offset_m is not None else np.zeros(3)) / metres
             tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off)
