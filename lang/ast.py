@@ -353,6 +353,20 @@ class HandBend:
 
 
 @dataclass(frozen=True, slots=True)
+class HandList:
+    """``hand`` alone: list the queued operator actions (an extension)."""
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
+class HandClear:
+    """``hand clear``: empty the queue of operator actions (an extension)."""
+    pos: Pos = _pos()
+    via: tuple = _via()
+
+
+@dataclass(frozen=True, slots=True)
 class Scene:
     pos: Pos = _pos()
     via: tuple = _via()
@@ -404,7 +418,7 @@ class Program:
 
 STATEMENT_TYPES = (Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
                    Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
-                   HandJoints, HandBend, Scene, Fit, Calibrate, Refit, MacroCall, MacroDef)
+                   HandJoints, HandBend, HandList, HandClear, Scene, Fit, Calibrate, Refit, MacroCall, MacroDef)
 
 MOTION_OPS = ("amove", "dmove")
 BINARY_OPS = ("+", "-", "*", "/", "cross")

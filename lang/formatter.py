@@ -158,6 +158,8 @@ class _Text:
         A.HandTouch: _hand_touch,
         A.HandJoints: lambda s, st: "hand joints " + " ".join(s.atom(a) for a in st.values),
         A.HandBend: lambda s, st: "hand bend " + s.value(st.offset),
+        A.HandList: lambda s, st: "hand",
+        A.HandClear: lambda s, st: "hand clear",
         A.Scene: lambda s, st: "scene",
         A.Fit: _fit,
         A.Calibrate: lambda s, st: "calibrate " + s.atom(st.count),
