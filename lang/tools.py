@@ -13,8 +13,9 @@
 ``ptr fmt [--ascii | --unicode] [--check] FILE…``
     Writes each file's canonical text (:mod:`pointing.lang.formatter`) to
     standard output, Unicode spellings unless ``--ascii``.  With ``--check``
-    it writes nothing but the names of the files whose text would change, and
-    exits 1 if there is any.  A syntax error is reported on standard error as
+    it writes, for each file whose text would change, a unified diff from its text
+    to the canonical one (nothing for a file already canonical), and exits 1 if
+    there is any.  A syntax error is reported on standard error as
     in check (exit 1).  Exit status 2 if a file could not be read.
 
 ``-`` names standard input.  Files are read as UTF-8 (a byte-order mark is
@@ -137,8 +138,13 @@ def cmd_fmt(paths: Sequence[str], *, ascii: bool = False, unicode: bool = False,
             status = 2
             continue
         if check:
-            if out != text:
-                print(name, file=stdout)
+            if out != text:  # say what would change: a unified diff, the file's name first
+                import difflib
+                diff = difflib.unified_diff(text.splitlines(keepends=True),
+                                            out.splitlines(keepends=True),
+                                            fromfile=name, tofile=f"{name} (ptr fmt)")
+                for line in diff:
+                    stdout.write(line if line.endswith("\n") else line + "\n\\ No newline at end of file\n")
                 status = max(status, 1)
         else:
             stdout.write(out)

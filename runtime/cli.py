@@ -80,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
     g = f.add_mutually_exclusive_group()
     g.add_argument("--ascii", action="store_true", help="ASCII spellings (<- ^ /\\ \\/)")
     g.add_argument("--unicode", action="store_true", help="Unicode spellings (← ↑ ∧ ∨), the default")
-    f.add_argument("--check", action="store_true", help="print nothing; list files that would change")
+    f.add_argument("--check", action="store_true", help="print a unified diff of what would change (nothing if the file is canonical); exit 1 if any file would")
     f.add_argument("files", nargs="+", metavar="FILE")
 
     a = sub.add_parser("al", help="compile a saved model or AL file to AL declarations")

@@ -332,16 +332,22 @@ def test_cmd_fmt_prints_canonical_text(tmp_path):
     assert run_fmt(["-"], "a:←10.0\n") == (0, "a:←10\n", "")
 
 
-def test_cmd_fmt_check_lists_files_that_would_change(tmp_path):
+def test_cmd_fmt_check_says_what_would_change(tmp_path):
     done = tmp_path / "done.ptr"
     done.write_text("n:←beam\n", encoding="utf-8")
     todo = tmp_path / "todo.ptr"
-    todo.write_text("n:<-beam\n", encoding="utf-8")
+    todo.write_text("new beam\nn:<-beam\n", encoding="utf-8")
     assert run_fmt([str(done)], check=True) == (0, "", "")
-    assert run_fmt([str(done), str(todo)], check=True) == (1, f"{todo}\n", "")
+    code, out, err = run_fmt([str(done), str(todo)], check=True)
+    assert (code, err) == (1, "")
+    assert out.splitlines() == [f"--- {todo}", f"+++ {todo} (ptr fmt)", "@@ -1,2 +1,2 @@",
+                                " new beam", "-n:<-beam", "+n:←beam"]
     assert run_fmt([str(todo)], check=True, ascii=True) == (0, "", "")
     assert run_fmt(["-"], "n:←beam\n", check=True) == (0, "", "")
-    assert run_fmt(["-"], "n:←beam", check=True) == (1, "<stdin>\n", "")
+    code, out, _ = run_fmt(["-"], "n:←beam", check=True)   # only the final newline is missing
+    assert code == 1 and out.splitlines() == [
+        "--- <stdin>", "+++ <stdin> (ptr fmt)", "@@ -1 +1 @@", "-n:←beam",
+        "\\ No newline at end of file", "+n:←beam"]
 
 
 def test_cmd_fmt_errors(tmp_path):
