@@ -107,6 +107,10 @@ HELP: dict[str, tuple[str, str]] = {
              "n:←NAME.  Not inside macros."),
     "print": ("print VALUE — type a value out in full precision", ""),
     "show": ("show [c: | SPEC] — the display, a cursor (path and saved values), or a node", ""),
+    "goto": ("goto NODE D — the pointer tip to D out along NODE's +z, pointing along its −z",
+             "goto moves the pointer (a computer-made motion) so that its tip is D length units "
+             "out along NODE's +z from NODE's origin, the pointer along NODE's −z; goto NODE 0 "
+             "touches the origin.  R: and M: are left as they were.  An extension."),
     "setfid": ("setfid — calibrate the pointer on the fiducial (free, then ARM⁻¹·FID)",
                "free; a:←arm; inverse; a:←fiducial; *; dpart; vtrans; @pointer←a:↑"),
     "record": ("record — free, then push the pointer's position (a vector) on A:",

@@ -155,3 +155,18 @@ def test_absolute_store_that_moves_a_rigid_parent_types_a_note(run):
     run.output.clear()
     run("new free1; |free1←t 0 0 0 1 2 3")   # independent: nothing else moves, no note
     assert run.output == []
+
+
+# -- goto (issue 13): the pointer tip to a node, along its -z --------------------------
+def test_goto_moves_the_tip_above_a_node_and_leaves_r_and_m(arm_workcell):
+    from pointing.runtime.session import Session
+    out = []
+    s = Session(arm=arm_workcell, out=out.append)
+    errors = []
+    s.run_text("new mark; |mark←t 0 0 30 22 42 0.5; goto mark 1.5", on_error=errors.append)
+    assert errors == []
+    w = s.world
+    want = w.abs_loc(w.find(["MARK"], w.root)) * Trans.from_angles(0, 180, 0, 0, 0, 1.5)
+    assert w.abs_loc(s.node_pointer).isclose(want, 1e-6, 1e-4)
+    assert s.cursor("R").pname == "WORLD" and s.cursor("M").pname == "ARM"
+    assert s.stacks["B"] == []
