@@ -43,7 +43,7 @@ def test_teach_library():
 def test_builtin_library():
     md = doc(BUILTIN, "builtin.ptr")
     assert [line[3:] for line in md.splitlines() if line.startswith("## ")] == [
-        "setfid", "record", "dx", "dy", "dz", "x", "y", "z"]
+        "setfid", "record", "dx", "dy", "dz", "x", "y", "z", "goto"]
     assert "The built-in macro library of the pointing system." in md
     dz = section(md, "dz")
     assert "macro dz $d" in dz and "dx d, dy d, dz d: move M: by d" in dz
