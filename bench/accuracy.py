@@ -3,13 +3,14 @@
 Through the real system: a ``Session()`` with the arm and the default workstation,
 ``set noise σ``, then each trial runs
 
-    hand touch bracket;         record     { the origin }
-    hand touch bracket v 0 0 S; record     { a point on +z }
-    hand touch bracket v S 0 0; record     { a point in the xz-plane }
+    hand touch bracket v 0 0 L;     record     { the origin }
+    hand touch bracket v 0 0 S+L;   record     { a point on +z }
+    hand touch bracket v S 0 L;     record     { a point in the xz-plane }
     construct
 
-(S = 2 inches) and compares the trans left on A: with the true frame
-``session.arm.frame_pose("bracket")`` (in inches).  The pointer is not bent and there is no
+(S = 2 inches, L = 0.6 inch: the bracket's frame lifted clear of its plate, since the
+pointer's shaft cannot pass through a part) and compares the trans left on A: with the true
+frame, ``session.arm.frame_pose("bracket")`` lifted by L (in inches).  The pointer is not bent and there is no
 ``setfid``, so POINTER's model is exact and only the pointing noise counts.
 
 Theory (derived in docs/benchmarks.md), for isotropic Gaussian noise σ on each point:
@@ -134,11 +135,16 @@ def accuracy(quick: bool, log) -> list[Figure]:
         f"{k_ang_mean:.4f}σ/S, 95% {k_ang_p95:.4f}σ/S, rms {k_ang_rms:.4f}σ/S rad "
         f"({clock() - t:.1f} s)")
 
+    from pointing.lang.values import Trans
     session = Session(out=lambda text: None)
-    true = session._to_trans(session.arm.frame_pose("bracket"))
+    # the bracket's frame lifted 0.6 in (0.1 above its plate's top), so that the pointer's
+    # shaft, which cannot pass through a part, clears the plate at every noisy touch
+    lift = 0.6
+    true = session._to_trans(session.arm.frame_pose("bracket")) * Trans.translation(0, 0, lift)
     S = f"{SPACING:g}"
-    trial = parse(f"hand touch bracket; record; hand touch bracket v 0 0 {S}; record; "
-                  f"hand touch bracket v {S} 0 0; record; construct").statements
+    trial = parse(f"hand touch bracket v 0 0 {lift:g}; record; "
+                  f"hand touch bracket v 0 0 {SPACING + lift:g}; record; "
+                  f"hand touch bracket v {S} 0 {lift:g}; record; construct").statements
     rng = np.random.default_rng(3)
     figs = []
     for sigma in NOISES:

@@ -36,6 +36,8 @@ from .common import Figure, clock
 NOISES = (0.01, 0.03, 0.1)          # inches, one standard deviation
 RIM_RADIUS = 1.0                    # inches
 RIM_OUT = -0.6                      # inches along the bore's z: 0.6 out of it, clear of the plate
+LIFT = 0.6                          # inches up the bracket's z: 0.1 above its plate's top, so
+                                    # the pointer's shaft clears the plate (it cannot go into it)
 PHIS = np.arange(8) * math.pi / 4
 GRID = [(x, y) for y in (0.0, 2.0) for x in (0.0, 2.0, 4.0)]
 BEND = (0.3, 0.2, 5.8)              # inches: the physical tip for the calibrations
@@ -82,12 +84,15 @@ def fits_group(quick: bool, log) -> list[Figure]:
     rim_true = np.array([(bore * _v(RIM_RADIUS * math.cos(a), RIM_RADIUS * math.sin(a), RIM_OUT)).v
                          for a in PHIS])
     circle_aim = _frame_up(bore.R[:, 2])
-    grid_text = "".join(f"hand touch bracket v {x:g} {y:g} 0; record\n" for x, y in GRID) + "fit plane 6"
-    grid_true = np.array([(bracket * _v(x, y, 0)).v for x, y in GRID])
+    grid_text = ("".join(f"hand touch bracket v {x:g} {y:g} {LIFT:g}; record\n" for x, y in GRID)
+                 + "fit plane 6")
+    grid_true = np.array([(bracket * _v(x, y, LIFT)).v for x, y in GRID])
     plane_aim = _frame_up(bracket.R[:, 2])
-    frame_text = ("hand touch bracket; record\n" * 2 + "hand touch bracket v 0 0 2; record\n" * 2
-                  + "hand touch bracket v 2 0 0; record\n" * 2 + "fit frame 2 2 2")
-    o, pz, px = bracket.p, (bracket * _v(0, 0, 2)).v, (bracket * _v(2, 0, 0)).v
+    frame_text = (f"hand touch bracket v 0 0 {LIFT:g}; record\n" * 2
+                  + f"hand touch bracket v 0 0 {2 + LIFT:g}; record\n" * 2
+                  + f"hand touch bracket v 2 0 {LIFT:g}; record\n" * 2 + "fit frame 2 2 2")
+    o, pz, px = ((bracket * _v(0, 0, LIFT)).v, (bracket * _v(0, 0, 2 + LIFT)).v,
+                 (bracket * _v(2, 0, LIFT)).v)
     tip0 = s.arm.tip_offset / s.metres          # the pointer as built, and POINTER exact
     reset = (f"hand bend v {tip0[0]:.17g} {tip0[1]:.17g} {tip0[2]:.17g}\n"
              f"@pointer←t 0 0 0 {tip0[0]:.17g} {tip0[1]:.17g} {tip0[2]:.17g}")

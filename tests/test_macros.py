@@ -33,7 +33,7 @@ def expand_error(text, **kw) -> PtrError:
 # -- the table ---------------------------------------------------------------------
 def test_builtin_table_has_the_memos_macros():
     t = builtin_table()
-    assert t.names() == ["DX", "DY", "DZ", "RECORD", "SETFID", "X", "Y", "Z"]
+    assert t.names() == ["DX", "DY", "DZ", "GOTO", "RECORD", "SETFID", "X", "Y", "Z"]
     assert all(t.is_builtin(n) for n in t.names())
     assert t.get("dz").params == ("D",) and t.get("Setfid").params == ()
     assert t.get("nosuch") is None
