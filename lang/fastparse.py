@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import math
 import re
-from importlib import resources
-
 from . import ast as A
+from .fileio import package_folder
 from .errors import Pos, Source
 
 # The grammar's regular-expression terminals and ignored text, as this module reads them.  If
@@ -52,7 +51,7 @@ _grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
 def _read_grammar() -> tuple:
     global _grammar
     if _grammar is None:
-        text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+        text = (package_folder("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
         lines = tuple(ln.strip() for ln in text.splitlines()
                       if re.match(r"(_?[A-Z]+(\.\d+)?: /|%ignore)", ln.strip()))
         keywords = frozenset(m.lower() for m in re.findall(r'"([A-Za-z]+)"i', text))

@@ -31,7 +31,7 @@ import stat
 from pathlib import Path
 
 __all__ = ["FileProblem", "LIMITS", "read_bytes", "read_text", "write_atomic", "check_name",
-           "TMP_MARK"]
+           "TMP_MARK", "package_folder"]
 
 MiB = 1024 * 1024
 #: The largest file of each kind that is read, in bytes.
@@ -262,3 +262,17 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     except OSError:
         pass
     return notes
+
+
+def package_folder(package: str):
+    """The folder of an installed package's data files, as ``importlib.resources.files``
+    gives it: a :class:`~pathlib.Path` when the package is a folder on disk (found from the
+    module itself, without importing ``importlib.resources``, which costs milliseconds at
+    start-up), else what ``importlib.resources.files`` returns."""
+    import importlib
+    mod = importlib.import_module(package)
+    f = getattr(mod, "__file__", None)
+    if f and os.path.isdir(os.path.dirname(f)):
+        return Path(os.path.dirname(f))
+    from importlib import resources
+    return resources.files(package)

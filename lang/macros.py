@@ -37,12 +37,12 @@ import os
 import re
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Callable, Sequence
 
 from . import ast as A
 from . import fileio
+from .fileio import package_folder
 from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .numbers import fmt_number
@@ -56,7 +56,7 @@ MAX_STATEMENTS = 100_000    # what one top-level call may expand to
 
 def library_folder():
     """The folder of the libraries shipped with the package (a Traversable)."""
-    return resources.files(LIBRARY_PACKAGE)
+    return package_folder(LIBRARY_PACKAGE)
 
 
 # -- the table -----------------------------------------------------------------

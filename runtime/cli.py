@@ -20,7 +20,12 @@ from pathlib import Path
 VERSION = "0.1.0"
 
 
-def _parser() -> argparse.ArgumentParser:
+COMMANDS = ("run", "check", "fmt", "al", "lsp", "doc", "export", "repl")
+
+
+def _parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The command line's parser; with ``only`` (a command named first on the line), only
+    that command's subparser is built (argparse's help texts cost milliseconds to set up)."""
     p = argparse.ArgumentParser(
         prog="ptr",
         description="The pointing system (Grossman & Taylor, Stanford AIM-274): build AL world "
@@ -54,6 +59,29 @@ def _parser() -> argparse.ArgumentParser:
                        help="drive a live Franka FR3 at ADDRESS through franky (pip install "
                             "'pointing[franka]'); our FR3 model stands in the scene; see docs/robots.md")
 
+    def want(name: str) -> bool:
+        return only is None or only == name
+
+    if want("run"):
+        _run_parser(sub, arm_opts)
+    if want("check"):
+        _check_parser(sub)
+    if want("fmt"):
+        _fmt_parser(sub)
+    if want("al"):
+        _al_parser(sub)
+    if want("lsp"):
+        _lsp_parser(sub)
+    if want("doc"):
+        _doc_parser(sub)
+    if want("export"):
+        _export_parser(sub)
+    if want("repl"):
+        _repl_parser(sub, arm_opts)
+    return p
+
+
+def _run_parser(sub, arm_opts) -> None:
     r = sub.add_parser("run", help="run a session script",
                        description="Run a .ptr session script. Stops at the first error "
                                    "(exit status 1) unless --keep-going.")
@@ -71,11 +99,15 @@ def _parser() -> argparse.ArgumentParser:
                    help="do not check the script before running it (see ptr check)")
     arm_opts(r)
 
+
+def _check_parser(sub) -> None:
     c = sub.add_parser("check", help="check scripts without running them",
                        description="Parse, expand macros and check scripts (stack types, "
                                    "arity, names of macros …) without Drake.")
     c.add_argument("files", nargs="+", metavar="FILE")
 
+
+def _fmt_parser(sub) -> None:
     f = sub.add_parser("fmt", help="print scripts in canonical form")
     g = f.add_mutually_exclusive_group()
     g.add_argument("--ascii", action="store_true", help="ASCII spellings (<- ^ /\\ \\/)")
@@ -83,6 +115,8 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--check", action="store_true", help="print a unified diff of what would change (nothing if the file is canonical); exit 1 if any file would")
     f.add_argument("files", nargs="+", metavar="FILE")
 
+
+def _al_parser(sub) -> None:
     a = sub.add_parser("al", help="compile a saved model or AL file to AL declarations")
     a.add_argument("model", help="MODEL.json (from save) or MODEL.al")
     a.add_argument("-o", "--output", metavar="OUT.al", help="write here instead of standard output")
@@ -90,6 +124,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="length unit of the output (default: the model's)")
     a.add_argument("--system", action="store_true", help="include WORLD, ARM, POINTER, FIDUCIAL")
 
+
+def _lsp_parser(sub) -> None:
     ls = sub.add_parser("lsp", help="the language server for editors (stdio)",
                         description="A Language Server Protocol server for .ptr files on "
                                     "standard input and output: diagnostics, completion, hover, "
@@ -98,12 +134,16 @@ def _parser() -> argparse.ArgumentParser:
     ls.add_argument("--stdio", action="store_true", help="talk over stdio (the default; "
                                                          "accepted because editors pass it)")
 
+
+def _doc_parser(sub) -> None:
     d = sub.add_parser("doc", help="a Markdown reference of libraries' macros",
                        description="Write a Markdown reference of the macros of each library: "
                                    "signature, leading comment, where defined, what it calls.")
     d.add_argument("files", nargs="+", metavar="LIB.ptr")
     d.add_argument("-o", "--output", metavar="OUT.md", help="write here instead of standard output")
 
+
+def _export_parser(sub) -> None:
     x = sub.add_parser("export", help="export a saved model or AL file (SDFormat, URDF, Drake "
                                       "model directives, a ROS 2 /tf_static bag)",
                        description="Export a saved model (.json) or AL file without Drake: "
@@ -116,11 +156,12 @@ def _parser() -> argparse.ArgumentParser:
     x.add_argument("-o", "--output", metavar="FILE",
                    help="write here (for tf: the bag's folder) instead of standard output")
 
+
+def _repl_parser(sub, arm_opts) -> None:
     i = sub.add_parser("repl", help="the interactive interpreter (the default)")
     i.add_argument("--resume", metavar="JOURNAL", help="replay a journal, then carry on")
     i.add_argument("--journal", metavar="FILE", help="where to write the journal")
     arm_opts(i)
-    return p
 
 
 def _export_format(text: str) -> str:
@@ -143,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         argv.insert(0, "repl")  # `ptr --no-arm` is `ptr repl --no-arm`
-    args = _parser().parse_args(argv)
+    args = _parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     cmd = args.command or "repl"
     try:
         if cmd == "check":

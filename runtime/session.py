@@ -116,7 +116,9 @@ class Session:
         self.noise_m = 0.0
         self.seed = 0
         self.speed = A.SPEED_DEFAULT   # set speed: computer-made motions, a fraction of the maximum
-        self._rng = np.random.default_rng(0)
+        # The generator is made when first used (numpy.random costs ~20 ms to import, and a
+        # session that never draws never needs it): the same as default_rng(0) made here.
+        self._rng: np.random.Generator | None = None
         self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
         self._in_statement = False
         self.queue: list[HandAction] = []
@@ -194,6 +196,8 @@ class Session:
         """The session's random generator (the simulated person's pointing noise).  Inside a
         statement, its state is saved the first time it is used, so that a failed statement
         puts it back; statements that never use it do not pay for saving it."""
+        if self._rng is None:
+            self._rng = np.random.default_rng(0)
         if self._in_statement and self._rng_saved is None:
             self._rng_saved = (self._rng, self._rng.bit_generator.state)
         return self._rng
