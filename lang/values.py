@@ -55,19 +55,24 @@ def cosd(deg: float) -> float:
     return math.cos(math.radians(deg))
 
 
+# (Built from a flat tuple and reshaped: the same array as from nested lists, in a third
+# of the time.)
 def rot_x(deg: float) -> np.ndarray:
     c, s = cosd(deg), sind(deg)
-    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+    return _array((1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)).reshape(3, 3)
 
 
 def rot_y(deg: float) -> np.ndarray:
     c, s = cosd(deg), sind(deg)
-    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+    return _array((c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)).reshape(3, 3)
 
 
 def rot_z(deg: float) -> np.ndarray:
     c, s = cosd(deg), sind(deg)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    return _array((c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)).reshape(3, 3)
+
+
+_array = np.array
 
 
 def _canon_angle(a: float) -> float:
@@ -205,6 +210,8 @@ class Trans:
     @classmethod
     def from_angles(cls, w, theta, phi, x=0.0, y=0.0, z=0.0) -> "Trans":
         R = rot_z(w) @ rot_y(theta) @ rot_z(phi)
+        if cls is Trans:
+            return _fresh_trans(R, np.array((x, y, z), dtype=float).reshape(3))
         return cls(R, (x, y, z))
 
     @classmethod
@@ -220,14 +227,14 @@ class Trans:
     # -- algebra --------------------------------------------------------------
     def __mul__(self, other):
         if isinstance(other, Trans):
-            return Trans(self.R @ other.R, self.R @ other.p + self.p)
+            return _fresh_trans(self.R @ other.R, self.R @ other.p + self.p)
         if isinstance(other, Vector):
-            return Vector(self.R @ other.v + self.p)
+            return _fresh_vector(self.R @ other.v + self.p)
         return NotImplemented
 
     def inverse(self) -> "Trans":
         Rt = self.R.T
-        return Trans(Rt, -(Rt @ self.p))
+        return _fresh_trans(np.array(Rt, dtype=float), -(Rt @ self.p))
 
     def rpart(self) -> "Trans":
         return Trans(self.R, None)
@@ -256,12 +263,17 @@ class Trans:
         """``T w θ φ x y z``.  With ``digits``, rounded for display; without, the
         shortest angles that rebuild the same rotation (to 1e-15) and the exact
         displacement, so the text reads back to the same value."""
-        w, th, ph = self.angles()
+        r = self.R.ravel().tolist()
+        w, th, ph = angles_of(r)
         if digits is None:
+            last = None
             for d in range(0, 17):
                 cand = (round(w, d), round(th, d), round(ph, d))
+                if cand == last or _far(cand, r):
+                    continue   # the same candidate as the last (which failed), or surely off
+                last = cand
                 R = rot_z(cand[0]) @ rot_y(cand[1]) @ rot_z(cand[2])
-                if float(np.max(np.abs(R - self.R))) <= 1e-15:
+                if all(abs(x) <= 1e-15 for x in (R - self.R).ravel().tolist()):
                     w, th, ph = cand
                     break
         else:
@@ -285,6 +297,20 @@ class Trans:
 
     def isclose(self, other: "Trans", pos_tol: float = 1e-9, ang_tol_deg: float = 1e-7) -> bool:
         return distance(self, other)[0] <= pos_tol and distance(self, other)[1] <= ang_tol_deg
+
+
+def _far(angles, r) -> bool:
+    """True if the rotation of ZYZ ``angles`` surely differs from the 9 entries ``r`` by more
+    than 1e-15 in some entry: five of its entries, computed in plain floats, differ by more
+    than 1e-12 (rounding makes the two computations of an entry differ by about 1e-15 at
+    most).  A cheap test that lets :meth:`Trans.typeout` skip most candidates."""
+    w, th, ph = angles
+    cw, sw = math.cos(math.radians(w)), math.sin(math.radians(w))
+    ct, st = math.cos(math.radians(th)), math.sin(math.radians(th))
+    cp, sp = math.cos(math.radians(ph)), math.sin(math.radians(ph))
+    return (abs(ct - r[8]) > 1e-12 or abs(cw * st - r[2]) > 1e-12
+            or abs(sw * st - r[5]) > 1e-12 or abs(-st * cp - r[6]) > 1e-12
+            or abs(st * sp - r[7]) > 1e-12)
 
 
 def angles_of(r) -> tuple[float, float, float]:
@@ -328,6 +354,31 @@ def distance(a: Trans, b: Trans) -> tuple[float, float]:
 
 
 IDENTITY = Trans()
+
+_new = object.__new__
+_setattr = object.__setattr__
+
+
+def _fresh_trans(R: np.ndarray, p: np.ndarray) -> Trans:
+    """``Trans(R, p)`` of fresh float arrays, shaped (3, 3) and (3,), that nothing else holds
+    (the results of arithmetic here): made read-only in place instead of copied (a copy keeps
+    the layout, so the values and every later product are the same)."""
+    R.setflags(write=False)
+    p.setflags(write=False)
+    t = _new(Trans)
+    _setattr(t, "R", R)
+    _setattr(t, "p", p)
+    _setattr(t, "ev", None)
+    return t
+
+
+def _fresh_vector(v: np.ndarray) -> Vector:
+    """``Vector(v)`` of a fresh float array shaped (3,) that nothing else holds."""
+    v.setflags(write=False)
+    t = _new(Vector)
+    _setattr(t, "v", v)
+    _setattr(t, "ev", None)
+    return t
 
 Value = Union[Scalar, Vector, Trans]
 
