@@ -28,12 +28,22 @@ class Defaults:
     last: str = "N"
 
     def named(self, reg: str) -> "Defaults":
-        if reg in A.CURSORS:
-            return Defaults(reg, self.stack, reg)
-        if reg in "AB":
-            return Defaults(self.cursor, reg, reg)
-        return Defaults(self.cursor, self.stack, reg)
+        key = (self.cursor, self.stack, self.last, reg)
+        d = _NAMED.get(key)
+        if d is None:
+            if reg in A.CURSORS:
+                d = Defaults(reg, self.stack, reg)
+            elif reg in "AB":
+                d = Defaults(self.cursor, reg, reg)
+            else:
+                d = Defaults(self.cursor, self.stack, reg)
+            _NAMED[key] = d
+        return d
 
+
+# (cursor, stack, last, register named) -> the Defaults after it: a few dozen values at most,
+# made once (they are immutable, so one of each will do).
+_NAMED: dict[tuple, Defaults] = {}
 
 START = Defaults()
 
@@ -42,18 +52,28 @@ def _is_node_source(src) -> bool:
     return isinstance(src, A.Name) or (isinstance(src, A.Register) and src.reg in A.CURSORS)
 
 
+# How each statement class with a register finds it when it names none.
+_NAV, _STACK, _LAST, _ASSIGN = 1, 2, 3, 4
+_KIND = {A.Navigate: _NAV, A.Op: _STACK, A.Exchange: _STACK, A.Fit: _STACK,  # fit: as an operator
+         A.Pop: _LAST, A.Assign: _ASSIGN}
+_CLASSES = tuple(_KIND)
+
+
 def resolve(stmt, d: Defaults) -> tuple[str | None, Defaults]:
     """(register the statement works on, defaults after it); None if it uses no register."""
-    target = getattr(stmt, "target", None)
-    if not isinstance(stmt, (A.Assign, A.Pop, A.Exchange, A.Navigate, A.Op, A.Fit)):
-        return None, d
+    kind = _KIND.get(type(stmt))
+    if kind is None:
+        if not isinstance(stmt, _CLASSES):
+            return None, d
+        kind = next(k for c, k in _KIND.items() if isinstance(stmt, c))
+    target = stmt.target
     if target is not None:
         return target, d.named(target)
-    if isinstance(stmt, A.Navigate):
+    if kind == _NAV:
         return d.cursor, d
-    if isinstance(stmt, (A.Op, A.Exchange, A.Fit)):  # fit works like an operator
+    if kind == _STACK:
         return d.stack, d
-    if isinstance(stmt, A.Pop):
+    if kind == _LAST:
         return d.last, d
     # Assign
     if _is_node_source(stmt.source):

@@ -47,7 +47,7 @@ CURSOR_DEPTH = 4
 STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
 
 
-_METHOD: dict[type, str] = {}   # statement class -> the name of the method that runs it
+_METHOD: dict[tuple, Callable] = {}   # (session class, statement class) -> the method that runs it
 
 
 class NoArm:
@@ -69,17 +69,11 @@ class HandAction:
     q: np.ndarray | None = None          # joints, SI
 
 
-@dataclass
-class _Snapshot:
-    cursors: dict
-    stacks: dict
-    defaults: Defaults
-    units: str
-    noise_m: float
-    seed: int
-    speed: float
-    queue: list
-    dirty: bool
+class _Snapshot(tuple):
+    """What a statement may change besides the tree (which has its undo log): the cursors and
+    stacks (their names and contents, as tuples: cheaper to take than lists, and a statement
+    almost never fails), the defaults, the settings, the queue and the dirty flag."""
+    __slots__ = ()
 
 
 class Session:
@@ -307,31 +301,33 @@ class Session:
             self.arm.bend(tip0, check=False)  # the shape it had, wherever the arm is now
 
     def _snapshot(self) -> _Snapshot:
-        return _Snapshot({k: list(v) for k, v in self.cursors.items()},
-                         {k: list(v) for k, v in self.stacks.items()},
-                         self.defaults, self.units, self.noise_m, self.seed, self.speed,
-                         list(self.queue), self.dirty)
+        c, st = self.cursors, self.stacks
+        return _Snapshot((tuple(c), tuple(map(tuple, c.values())),
+                          tuple(st), tuple(map(tuple, st.values())),
+                          self.defaults, self.units, self.noise_m, self.seed, self.speed,
+                          tuple(self.queue), self.dirty))
 
     def _restore(self, s: _Snapshot) -> None:
-        self.cursors, self.stacks = s.cursors, s.stacks
-        self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
-        self.speed = s.speed
+        (ckeys, cvals, skeys, svals, self.defaults, self.units, self.noise_m, self.seed,
+         self.speed, queue, self.dirty) = s
+        self.cursors = {k: list(v) for k, v in zip(ckeys, cvals)}
+        self.stacks = {k: list(v) for k, v in zip(skeys, svals)}
         if self._rng_saved is not None:
             self._rng, state = self._rng_saved
             self._rng.bit_generator.state = state
-        self.queue, self.dirty = s.queue, s.dirty
+        self.queue = list(queue)
         self._tell_arm_units()
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
-        kind = type(st)
-        name = _METHOD.get(kind)
-        if name is None:
-            name = _METHOD[kind] = "_x_" + kind.__name__
-        method = getattr(self, name, None)
-        if method is None:  # pragma: no cover - every primitive has a method
-            raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
-        method(st)
+        key = (type(self), type(st))
+        fn = _METHOD.get(key)
+        if fn is None:
+            fn = getattr(key[0], "_x_" + key[1].__name__, None)
+            if fn is None:  # pragma: no cover - every primitive has a method
+                raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
+            _METHOD[key] = fn
+        fn(self, st)
 
     # -- registers ------------------------------------------------------------
     def _target(self, st) -> str:
