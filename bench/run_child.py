@@ -17,6 +17,7 @@ def main() -> None:
     path, rest = sys.argv[1], sys.argv[2:]
     from pointing.runtime import cli
     import pointing.lang.checker  # noqa: F401  (imported by the command; not timed here)
+    import pointing.lang.tools  # noqa: F401  (read_script)
     import pointing.runtime.session  # noqa: F401
     if "--no-arm" not in rest:
         import pointing.runtime.arms.sim  # noqa: F401

@@ -100,6 +100,147 @@ _PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
 _NUMBERISH = re.compile(r"[0-9.]")
 
 
+# -- fast constructors ---------------------------------------------------------------
+# A frozen dataclass's __init__ sets each field through object.__setattr__ with its keyword
+# machinery; these set the slots directly (the same object, every field set, in about half
+# the time).  ``_check_makers`` verifies once that each maker sets exactly its class's fields,
+# else the fast path stays off (and tests/test_fastparse.py fails).
+_new = object.__new__
+_MAKERS: list = []   # (class, the field names a maker sets)
+
+
+def _setter(cls, name):
+    return cls.__dict__[name].__set__
+
+
+def _mk_value2(cls, a: str):
+    """cls(a, pos) for an operand of one field and a position."""
+    sa, sp = _setter(cls, a), _setter(cls, "pos")
+    _MAKERS.append((cls, (a, "pos")))
+
+    def make(x, pos):
+        o = _new(cls)
+        sa(o, x)
+        sp(o, pos)
+        return o
+    return make
+
+
+def _mk_stmt1(cls, a: str):
+    """cls(a, pos=pos) for a statement of one field (via empty)."""
+    sa, sp, sv = _setter(cls, a), _setter(cls, "pos"), _setter(cls, "via")
+    _MAKERS.append((cls, (a, "pos", "via")))
+
+    def make(x, pos):
+        o = _new(cls)
+        sa(o, x)
+        sp(o, pos)
+        sv(o, ())
+        return o
+    return make
+
+
+def _mk_stmt2(cls, a: str, b: str):
+    """cls(a, b, pos=pos) for a statement of two fields (via empty)."""
+    sa, sb, sp, sv = _setter(cls, a), _setter(cls, b), _setter(cls, "pos"), _setter(cls, "via")
+    _MAKERS.append((cls, (a, b, "pos", "via")))
+
+    def make(x, y, pos):
+        o = _new(cls)
+        sa(o, x)
+        sb(o, y)
+        sp(o, pos)
+        sv(o, ())
+        return o
+    return make
+
+
+_s_src, _s_line, _s_col = _setter(Pos, "source"), _setter(Pos, "line"), _setter(Pos, "col")
+_MAKERS.append((Pos, ("source", "line", "col")))
+
+
+def _Pos(source, line, col):
+    o = _new(Pos)
+    _s_src(o, source)
+    _s_line(o, line)
+    _s_col(o, col)
+    return o
+
+
+_s_reg, _s_pop, _s_rpos = (_setter(A.Register, n) for n in ("reg", "pop", "pos"))
+_MAKERS.append((A.Register, ("reg", "pop", "pos")))
+
+
+def _Register(reg, pop, pos):
+    o = _new(A.Register)
+    _s_reg(o, reg)
+    _s_pop(o, pop)
+    _s_rpos(o, pos)
+    return o
+
+
+_TL = tuple(_setter(A.TransLit, n) for n in ("w", "theta", "phi", "x", "y", "z", "pos"))
+_MAKERS.append((A.TransLit, ("w", "theta", "phi", "x", "y", "z", "pos")))
+
+
+def _TransLit(w, theta, phi, x, y, z, pos):
+    o = _new(A.TransLit)
+    s = _TL
+    s[0](o, w)
+    s[1](o, theta)
+    s[2](o, phi)
+    s[3](o, x)
+    s[4](o, y)
+    s[5](o, z)
+    s[6](o, pos)
+    return o
+
+
+_OP = tuple(_setter(A.Op, n) for n in ("target", "op", "pos", "via", "axes"))
+_MAKERS.append((A.Op, ("target", "op", "pos", "via", "axes")))
+
+
+def _Op(target, op, pos, axes):
+    o = _new(A.Op)
+    s = _OP
+    s[0](o, target)
+    s[1](o, op)
+    s[2](o, pos)
+    s[3](o, ())
+    s[4](o, axes)
+    return o
+
+
+_Number = _mk_value2(A.Number, "value")
+_Name = _mk_value2(A.Name, "parts")
+_Param = _mk_value2(A.Param, "name")
+_AbsLoc = _mk_value2(A.AbsLoc, "spec")
+_RelLoc = _mk_value2(A.RelLoc, "spec")
+_Comment = _mk_value2(A.Comment, "text")
+_New = _mk_stmt1(A.New, "name")
+_Affix = _mk_stmt1(A.Affix, "how")
+_Print = _mk_stmt1(A.Print, "source")
+_Pop = _mk_stmt1(A.Pop, "target")
+_Kill = _mk_stmt1(A.Kill, "spec")
+_Copy = _mk_stmt1(A.Copy, "spec")
+_Show = _mk_stmt1(A.Show, "spec")
+_Assign = _mk_stmt2(A.Assign, "target", "source")
+_Store = _mk_stmt2(A.Store, "dest", "source")
+_Navigate = _mk_stmt2(A.Navigate, "target", "moves")
+_MacroCall = _mk_stmt2(A.MacroCall, "name", "args")
+_makers_ok: bool | None = None
+
+
+def _check_makers() -> bool:
+    """Whether every maker sets exactly the fields of its class, in order (once)."""
+    global _makers_ok
+    if _makers_ok is None:
+        import dataclasses
+        _makers_ok = all(tuple(f.name for f in dataclasses.fields(cls)) == names
+                         for cls, names in _MAKERS)
+    return _makers_ok
+
+
 class _Bail(Exception):
     """Not sure: let Lark parse the text."""
 
@@ -136,7 +277,7 @@ class _Fast:
             self.i = m.end()
             if kind == "COMMENT":
                 val = m.group(kind)
-                self.comments.append(A.Comment(val, Pos(self.src, self.tl, self.tc)))
+                self.comments.append(_Comment(val, _Pos(self.src, self.tl, self.tc)))
                 n = val.count("\n")
                 if n:
                     self.line += n
@@ -154,7 +295,13 @@ class _Fast:
     def take(self) -> tuple[str, str, Pos]:
         kind = self.peek()
         self.peeked = False
-        return kind, self.val, Pos(self.src, self.tl, self.tc)
+        return kind, self.val, _Pos(self.src, self.tl, self.tc)
+
+    def skip(self) -> str:
+        """Take the next token, whose kind alone matters (no position is made)."""
+        kind = self.peek()
+        self.peeked = False
+        return kind
 
     def path(self):
         """A PATH or a STRING right after save/load/use/al, or None (for al) if none."""
@@ -174,7 +321,7 @@ class _Fast:
         x = float(val)
         if not math.isfinite(x):
             raise _Bail
-        return A.Number(x, pos)
+        return _Number(x, pos)
 
     def name_parts(self, val: str) -> tuple[str, ...]:
         parts = tuple(val.upper().split("."))
@@ -256,7 +403,7 @@ class _Fast:
             return self.register_stmt(reg, k, val, pos, p2)
         if k in ("ARROW", "POP", "EXCH", "NAV", "OP", "WORD"):
             if k == "WORD" and _WORD_KIND.get(val.lower()) == "AFFIX":
-                return A.Affix(val.lower(), pos=pos)
+                return _Affix(val.lower(), pos)
             return self.register_stmt(None, k, val, pos, pos)
         if k == "NAME":
             low = val.lower()
@@ -264,29 +411,29 @@ class _Fast:
                 return self.keyword(low, pos)
             if self.peek() == "ARROW":
                 self.peeked = False
-                return A.Store(A.Name(self.name_parts(val), pos), self.source(), pos=pos)
+                return _Store(_Name(self.name_parts(val), pos), self.source(), pos)
             return self.call(val, pos)
         if k == "AT" or k == "VBAR":
             spec = self.spec()
-            dest = A.RelLoc(spec, pos=pos) if k == "AT" else A.AbsLoc(spec, pos=pos)
-            if self.take()[0] != "ARROW":
+            dest = _RelLoc(spec, pos) if k == "AT" else _AbsLoc(spec, pos)
+            if self.skip() != "ARROW":
                 raise _Bail
-            return A.Store(dest, self.source(), pos=pos)
+            return _Store(dest, self.source(), pos)
         if k == "PARAM":
-            if self.take()[0] != "ARROW":
+            if self.skip() != "ARROW":
                 raise _Bail
-            return A.Store(A.Param(val[1:].upper(), pos), self.source(), pos=pos)
+            return _Store(_Param(val[1:].upper(), pos), self.source(), pos)
         raise _Bail
 
     def register_stmt(self, reg, k, val, pos, p2):
         if k == "ARROW":
-            return A.Assign(reg, self.source(), pos=pos)
+            return _Assign(reg, self.source(), pos)
         if k == "WORD":
             k = _WORD_KIND.get(val.lower(), "OP")
             if k == "AFFIX":
                 raise _Bail
         if k == "POP":
-            return A.Pop(reg, pos=pos)
+            return _Pop(reg, pos)
         if k == "EXCH":
             if reg is not None and reg not in "AB":
                 raise _Bail
@@ -302,7 +449,7 @@ class _Fast:
                     self.peeked = False
                 else:
                     break
-            return A.Navigate(reg, tuple(moves), pos=pos)
+            return _Navigate(reg, tuple(moves), pos)
         if k == "OP":
             if reg is not None and reg not in "AB":
                 raise _Bail
@@ -313,7 +460,7 @@ class _Fast:
                     raise _Bail
                 axes = self.val.lower()
                 self.peeked = False
-            return A.Op(reg, name, pos=pos, axes=axes)
+            return _Op(reg, name, pos, axes)
         if k == "NAME" and val.lower() == "fit":
             return self.fit(reg, pos)
         raise _Bail
@@ -361,11 +508,11 @@ class _Fast:
             parts = self.name_parts(val)
             if len(parts) > 1:
                 raise _Bail
-            return A.New(parts[0], pos=pos)
+            return _New(parts[0], pos)
         if kw == "kill" or kw == "copy" or kw == "show":
             spec = self.spec() if self.peek() in ("NAME", "PARAM", "REG") else None
-            cls = A.Kill if kw == "kill" else A.Copy if kw == "copy" else A.Show
-            return cls(spec, pos=pos)
+            make = _Kill if kw == "kill" else _Copy if kw == "copy" else _Show
+            return make(spec, pos)
         if kw == "merge":
             return A.Merge(pos=pos)
         if kw == "purge":
@@ -385,7 +532,7 @@ class _Fast:
             cls = {"save": A.Save, "load": A.Load, "use": A.Use, "al": A.Al}[kw]
             return cls(path, pos=pos)
         if kw == "print":
-            return A.Print(self.source(), pos=pos)
+            return _Print(self.source(), pos)
         if kw == "edit":
             k, val, p = self.take()
             if k == "REG":
@@ -488,7 +635,7 @@ class _Fast:
             if k == "NUMBER":
                 args.append(self.num(val, p))
             elif k == "NAME":
-                args.append(A.Name(self.name_parts(val), p))
+                args.append(_Name(self.name_parts(val), p))
             elif k == "PARAM":
                 args.append(A.Param(val[1:].upper(), p))
             elif k == "STRING":
@@ -497,7 +644,7 @@ class _Fast:
                 args.append(A.Word(val.lower(), p))
             else:
                 raise _Bail
-        return A.MacroCall(name.upper(), tuple(args), pos=pos)
+        return _MacroCall(name.upper(), tuple(args), pos)
 
     # -- operands ---------------------------------------------------------------
     def atom(self):
@@ -505,7 +652,7 @@ class _Fast:
         if k == "NUMBER":
             return self.num(val, p)
         if k == "PARAM":
-            return A.Param(val[1:].upper(), p)
+            return _Param(val[1:].upper(), p)
         raise _Bail
 
     def vector(self, pos: Pos) -> A.VectorLit:
@@ -514,11 +661,11 @@ class _Fast:
     def spec(self):
         k, val, p = self.take()
         if k == "NAME":
-            return A.Name(self.name_parts(val), p)
+            return _Name(self.name_parts(val), p)
         if k == "PARAM":
-            return A.Param(val[1:].upper(), p)
+            return _Param(val[1:].upper(), p)
         if k == "REG":
-            return A.Register(self.reg(val), False, p)
+            return _Register(self.reg(val), False, p)
         raise _Bail
 
     def source(self):
@@ -531,20 +678,20 @@ class _Fast:
                 return self.vector(p)
             if low == "t":
                 a = self.atom
-                return A.TransLit(a(), a(), a(), a(), a(), a(), pos=p)
-            return A.Name(self.name_parts(val), p)
+                return _TransLit(a(), a(), a(), a(), a(), a(), p)
+            return _Name(self.name_parts(val), p)
         if k == "REG":
             reg = self.reg(val)
             if self.peek() == "POP":
                 self.peeked = False
-                return A.Register(reg, True, p)
-            return A.Register(reg, False, p)
+                return _Register(reg, True, p)
+            return _Register(reg, False, p)
         if k == "AT":
-            return A.RelLoc(self.spec(), pos=p)
+            return _RelLoc(self.spec(), p)
         if k == "VBAR":
-            return A.AbsLoc(self.spec(), pos=p)
+            return _AbsLoc(self.spec(), p)
         if k == "PARAM":
-            return A.Param(val[1:].upper(), p)
+            return _Param(val[1:].upper(), p)
         raise _Bail
 
 
@@ -557,7 +704,7 @@ def parse_fast(text: str, source: Source, reserved: frozenset) -> A.Program | No
     """The program, or None if the fast path is not sure (then Lark must parse the text).
     ``reserved``: the words that cannot name a part or a macro (parser.RESERVED)."""
     on, keywords = _read_grammar()
-    if not on:
+    if not on or not _check_makers():
         return None
     for c in _FOLDING:
         if c in text:

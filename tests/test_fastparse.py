@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pointing.lang import ast as A
-from pointing.lang.errors import PtrError, Source
+from pointing.lang.errors import Pos, PtrError, Source
 from pointing.lang import fastparse
 from pointing.lang.parser import RESERVED, parse, parse_lark
 
@@ -63,6 +63,21 @@ def test_the_fast_path_knows_this_grammar():
     everything, correctly but about 4× slower).  Teach lang/fastparse.py the new terminals
     (its master expression and TERMINALS), and this test's token lists the new words."""
     assert fastparse.enabled()
+
+
+def test_the_fast_constructors_set_every_field():
+    """The fast path builds AST nodes by setting their slots (lang/fastparse.py's makers): if
+    lang/ast.py gives one of those classes another field, the fast path turns itself off
+    until its maker sets the new field too."""
+    assert fastparse._check_makers()
+    p = fastparse._Pos(None, 3, 4)
+    assert p == Pos(None, 3, 4) and type(p) is Pos
+    n = fastparse._Number(2.5, p)
+    assert n == A.Number(2.5, p) and n.pos is p
+    st_ = fastparse._Assign("A", n, p)
+    assert dump(st_) == dump(A.Assign("A", n, pos=p)) and st_.via == ()
+    op = fastparse._Op(None, "construct", p, "xy")
+    assert dump(op) == dump(A.Op(None, "construct", pos=p, axes="xy"))
 
 
 GRAMMAR_WORDS = sorted(fastparse._read_grammar()[1] | RESERVED)
