@@ -35,14 +35,17 @@ def _clip_words(message: str) -> str:
 
 
 class Source:
-    """A named text whose lines error messages can quote."""
+    """A named text whose lines error messages can quote.  ``library`` is True for the
+    macro libraries shipped with the package (an error inside one leads with the user's
+    line, see :meth:`PtrError.render`)."""
 
-    __slots__ = ("name", "text", "_lines")
+    __slots__ = ("name", "text", "_lines", "library")
 
-    def __init__(self, name: str, text: str):
+    def __init__(self, name: str, text: str, library: bool = False):
         self.name = name
         self.text = text
         self._lines: list[str] | None = None
+        self.library = library
 
     def line(self, n: int) -> str:
         if self._lines is None:
@@ -125,13 +128,29 @@ class PtrError(Exception):
         return self
 
     def render(self) -> str:
-        head = f"{self.pos}: {self.severity}: {self.message}" if self.pos is not NOWHERE \
+        """``file:line:col: error: message``, the line and a caret, the macro call sites,
+        the hint.  An error inside a built-in macro (a library shipped with the package)
+        leads with the user's line, the one that called it; each line of the library
+        follows as ``in macro NAME, FILE:L:C``, from the call down to the error."""
+        chain = (self.pos,) + tuple(self.via)
+        lead = 0
+        while lead + 1 < len(chain) and _in_library(chain[lead]):
+            lead += 1
+        pos = chain[lead]
+        head = f"{pos}: {self.severity}: {self.message}" if pos is not NOWHERE \
             else f"{self.severity}: {self.message}"
         parts = [head]
-        excerpt = self.pos.excerpt() if self.pos is not NOWHERE else ""
+        excerpt = pos.excerpt() if pos is not NOWHERE else ""
         if excerpt:
             parts.append(excerpt)
-        for call in self.via:
+        for k in range(lead - 1, -1, -1):  # inside the library: outermost first
+            inner = chain[k]
+            name = _called_name(chain[k + 1])
+            parts.append(f"  in macro {name}, {inner}" if name else f"  in the built-in library, {inner}")
+            ex = inner.excerpt()
+            if ex:
+                parts.append(ex)
+        for call in chain[lead + 1:]:
             parts.append(f"  in a macro called at {call}")
             ex = call.excerpt()
             if ex:
@@ -139,6 +158,22 @@ class PtrError(Exception):
         if self.hint:
             parts.append(f"  hint: {self.hint}")
         return "\n".join(parts)
+
+
+def _in_library(pos: Pos) -> bool:
+    return pos.source is not None and getattr(pos.source, "library", False)
+
+
+_NAME_AT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+
+def _called_name(call: Pos) -> str:
+    """The macro name at a call site (a call's position is its name's), lower case; '' if
+    the source is not at hand."""
+    if call.source is None:
+        return ""
+    m = _NAME_AT.match(call.source.line(call.line), max(call.col - 1, 0))
+    return m.group(0).lower() if m else ""
 
 
 class PtrSyntaxError(PtrError):

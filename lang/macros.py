@@ -163,6 +163,7 @@ def _validate(mdef: A.MacroDef) -> list[PtrError]:
 def _builtin_defs() -> tuple:
     f = library_folder() / "builtin.ptr"
     program = parse(f.read_text(encoding="utf-8"), str(f))
+    program.source.library = True   # errors inside lead with the user's line
     return tuple(s for s in program.statements if isinstance(s, A.MacroDef))
 
 
@@ -439,6 +440,8 @@ class Expander:
                            via=use.via) from None
         try:
             program = parse(text, shown)
+            if not isinstance(f, Path):   # a library shipped with the package
+                program.source.library = True
         except PtrSyntaxError as e:
             if not e.hint:
                 e.hint = f"in the library loaded by use at {use.pos}"

@@ -214,11 +214,45 @@ def test_error_inside_a_macro_names_the_body_line_and_the_call_site():
 
 
 def test_error_inside_a_nested_builtin_names_every_call_site():
+    # Issue 13: an error inside a built-in macro leads with the user's line (here the call
+    # of record in TWICE's body), the built-in's line after it, then the outer call sites.
     problems = check_text("macro twice = record; record\n\ntwice\n", "s.ptr")
     e = problems[0]
     text = e.render()
-    assert "builtin.ptr" in text.splitlines()[0] and "free: the operator has nothing to do" in text
-    assert "in a macro called at s.ptr:1:15" in text and "in a macro called at s.ptr:3:1" in text
+    lines = text.splitlines()
+    assert lines[0].startswith("s.ptr:1:15: error: free: the operator has nothing to do")
+    assert lines[1] == "    macro twice = record; record"
+    assert lines[3].startswith("  in macro record, ") and lines[3].endswith("builtin.ptr:23:3")
+    assert lines[4] == "      free"
+    assert "in a macro called at s.ptr:3:1" in text and "in a macro called at s.ptr:1:15" not in text
+    assert e.pos.source.library and (e.pos.line, e.pos.col) == (23, 3)  # the position itself stays
+
+
+def test_error_inside_a_builtin_leads_with_the_users_line():
+    e = check_text("new a\nsetfid\n", "u.ptr")[0]
+    lines = e.render().splitlines()
+    lib = str(Path(builtin_table().get("setfid").pos.file))
+    assert lines[:5] == ["u.ptr:2:1: error: free: the operator has nothing to do (no hand "
+                         "action is queued)", "    setfid", "    ^",
+                         f"  in macro setfid, {lib}:10:3", "      free"]
+    assert lines[-1].startswith("  hint: ")
+
+
+def test_error_inside_a_builtin_at_run_time_leads_with_the_users_line(run):
+    e = run.fails("new a\na:←1; goto nosuch 3\n", "g.ptr")
+    lines = e.render().splitlines()
+    assert lines[0] == "g.ptr:2:7: error: no node named NOSUCH under WORLD"
+    assert lines[1] == "    a:←1; goto nosuch 3" and lines[2] == "          ^"
+    assert lines[3].startswith("  in macro goto, ") and "builtin.ptr:" in lines[3]
+    assert lines[4].strip() == "r:←$node"
+
+
+def test_error_inside_a_users_library_still_leads_with_its_line(tmp_path):
+    (tmp_path / "lib.ptr").write_text("macro up = b:amove\n", encoding="utf-8")
+    e = check_text("use lib.ptr\nup\n", "m.ptr", base_dir=tmp_path)[0]
+    lines = e.render().splitlines()
+    assert "lib.ptr:1:12: error: amove needs a value" in lines[0]
+    assert "  in a macro called at m.ptr:2:1" in lines
 
 
 def test_a_top_level_parameter_argument_is_an_error():
