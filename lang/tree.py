@@ -30,6 +30,11 @@ HOW_NAMES = {INDEPENDENT: "independent", RIGID: "rigid", NONRIGID: "nonrigid"}
 HOW_MARK = {INDEPENDENT: "-", RIGID: "*", NONRIGID: "+"}
 HOW_BY_NAME = {v: k for k, v in HOW_NAMES.items()}
 
+def _ordinal(k: int) -> str:
+    tail = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{tail}"
+
+
 def _overflows(x: Trans) -> bool:
     """True if a location's displacement overflowed (inf or NaN); rotations cannot."""
     return not all(map(math.isfinite, x.p.tolist()))
@@ -288,10 +293,11 @@ class World:
             if i == 0 and name == "WORLD":  # the root is WORLD wherever P: points
                 scope = self.root
                 continue
-            scope = self._find_one(name, scope, ".".join(p.upper() for p in parts[: i + 1]))
+            scope = self._find_one(name, scope, ".".join(p.upper() for p in parts[: i + 1]),
+                                   under)
         return scope
 
-    def _find_one(self, name: str, scope: Node, shown: str) -> Node:
+    def _find_one(self, name: str, scope: Node, shown: str, under: Node | None = None) -> Node:
         bucket = self.by_name.get(name)
         found: list[Node] = []
         if bucket:
@@ -310,11 +316,92 @@ class World:
                 hint = f"there is {name} elsewhere: {elsewhere}; name an ancestor or change P:"
             raise PtrNameError(f"no node named {shown} under {where}", hint=hint)
         more = "" if len(found) <= 11 else ", …"
-        cands = ", ".join(self.path(n) for n in found[:11]) + more
-        raise PtrNameError(
-            f"{shown} is ambiguous under {where}: it could be {cands}",
-            hint="name an ancestor whose subtree holds only one (as in bracket.bore), "
-                 "set P: to a subtree, or move a cursor there")
+        shown_found = found[:11]
+        paths = [self.path(n) for n in shown_found]
+        named = []
+        twins = False
+        for n, p in zip(shown_found, paths):
+            if paths.count(p) > 1:       # identical paths: say which son, and how to reach it
+                twins = True
+                named.append(f"{p} ({self._which_son(n)}: {self.reach(n, under or self.root)})")
+            elif self._lookup(p.split(".")[1:], self.root) is not n:
+                named.append(f"{p} ({self.reach(n, under or self.root)})")
+            else:
+                named.append(p)
+        cands = ", ".join(named) + more
+        hint = ("name an ancestor whose subtree holds only one (as in bracket.bore), "
+                "set P: to a subtree, or move a cursor there")
+        if twins:
+            hint += " (∨ goes to the youngest son, > to the next elder brother)"
+        raise PtrNameError(f"{shown} is ambiguous under {where}: it could be {cands}", hint=hint)
+
+    # -- naming a node so that the user can reach it ----------------------------
+    def _lookup(self, parts, under: Node) -> Node | None:
+        """What :meth:`find` gives for ``parts`` under ``under``, or None (never raises)."""
+        scope = under
+        for i, raw in enumerate(parts):
+            name = raw.upper()
+            if i == 0 and name == "WORLD":
+                scope = self.root
+                continue
+            bucket = self.by_name.get(name)
+            if not bucket:
+                return None
+            found = list(itertools.islice(bucket.values(), 2)) if scope is self.root \
+                else self._search_under(name, scope, bucket)
+            if len(found) != 1:
+                return None
+            scope = found[0]
+        return scope
+
+    def _which_son(self, node: Node) -> str:
+        """Where ``node`` differs from its namesakes: ``3rd of WORLD's 4 sons`` (sons counted
+        eldest first, the order of the display) at the first ancestor-or-self that has a
+        brother of the same name, ``under PLATE, 3rd of WORLD's 4 sons`` above it."""
+        a = node
+        while a.dad is not None:
+            sons = a.dad.children()
+            if sum(1 for b in sons if b.pname == a.pname) > 1:
+                where = f"{_ordinal(sons.index(a) + 1)} of {a.dad.pname}'s {len(sons)} sons"
+                return where if a is node else f"under {a.pname}, {where}"
+            a = a.dad
+        return "its place in the tree"
+
+    def reach(self, node: Node, under: Node | None = None, _depth: int = 0) -> str:
+        """Statements that put N: on ``node``, for error messages: ``n:←SPEC`` if a
+        name reaches it from ``under`` (P:), else its dad's way and the cursor moves from
+        the dad (``n:←world; n:∨>``: the youngest son, then one elder brother)."""
+        under = under or self.root
+        if node is self.root:
+            return "n:←world"
+        spec = self._spec_for(node, under)
+        if spec is not None:
+            return f"n:←{spec.lower()}"
+        dad = node.dad
+        sons = dad.children()
+        steps = len(sons) - 1 - sons.index(node)
+        moves = "∨" + (">" * steps if steps <= 12 else f"> ({steps} times)")
+        base = self.reach(dad, under, _depth + 1) if _depth < 8 else f"n:←{self.path(dad).lower()}"
+        if "; n:" in base and not base.endswith(")"):
+            return base + moves
+        return f"{base}; n:{moves}"
+
+    def _spec_for(self, node: Node, under: Node) -> str | None:
+        """The shortest ``NAME`` or ``ANC.NAME`` that resolves to ``node`` from ``under``
+        (``WORLD.ANC.NAME`` if ``node`` is not under it); None if none does."""
+        prefix = [] if self.is_ancestor(under, node) else ["WORLD"]
+        start = under if not prefix else self.root
+        if self._lookup(prefix + [node.pname], start) is node:
+            return ".".join(prefix + [node.pname])
+        anc = node.dad
+        for _ in range(8):
+            if anc is None or anc is start:
+                break
+            parts = prefix + [anc.pname, node.pname]
+            if self._lookup(parts, start) is node:
+                return ".".join(parts)
+            anc = anc.dad
+        return None
 
     def _search_under(self, name: str, scope: Node, bucket: dict) -> list[Node]:
         """Up to 12 nodes called ``name`` in the subtree of ``scope``.  Costs the smaller

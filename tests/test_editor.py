@@ -284,3 +284,58 @@ def test_kill_then_unkill_restores_the_tree(cmds, kill):
     r("k:↑")
     assert r.shape() == before
     r.s.world.check()
+
+
+def _routes(message: str) -> list[str]:
+    """The ``n:←…`` ways to reach each candidate that an ambiguity error names."""
+    import re
+    return re.findall(r"(n:←[^(),]*?)\)", message)
+
+
+def test_ambiguity_names_identical_candidates_distinctly(run):
+    # Issue 13: after copy plate both are WORLD.PLATE; each is named by its place among
+    # its brothers and a way to reach it that can be typed as it is.
+    run("new plate; new hole; d:←plate; n:←hole; rigid; d:←world; copy plate")
+    e = run.fails("n:←plate")
+    assert "WORLD.PLATE (3rd of WORLD's 4 sons: n:←world; n:∨>)" in e.message
+    assert "WORLD.PLATE (4th of WORLD's 4 sons: n:←world; n:∨)" in e.message
+    reached = []
+    for route in _routes(e.message):
+        run(route)
+        reached.append(run.s.cursor("N"))
+    assert len(reached) == 2 and reached[0] is not reached[1]
+    assert all(n.pname == "PLATE" for n in reached)
+    # the holes differ only by their dads: named by the dad's place
+    e = run.fails("n:←hole")
+    assert "under PLATE, 3rd of WORLD's 4 sons: n:←world; n:∨>∨" in e.message
+    holes = []
+    for route in _routes(e.message):
+        run(route)
+        holes.append(run.s.cursor("N"))
+    assert [h.dad for h in holes] == reached
+    assert "∨ goes to the youngest son" in e.hint
+
+
+def test_ambiguity_candidate_whose_path_does_not_reach_it(run):
+    run("new a; new b; d:←a; n:←b; rigid; d:←world; new b")
+    e = run.fails("n:←b")
+    assert "WORLD.A.B, WORLD.B (n:←world; n:∨)" in e.message   # a.b reaches the first
+    run("n:←world; n:∨")
+    assert run.s.world.path(run.s.cursor("N")) == "WORLD.B" and run.s.cursor("N").dad is run.s.world.root
+    # distinct paths that each reach their node are listed as they are
+    run("new c; d:←c; new bore; rigid; d:←a; new bore; rigid")
+    e = run.fails("n:←bore")
+    assert "it could be WORLD.A.BORE, WORLD.C.BORE" in e.message or \
+        "it could be WORLD.C.BORE, WORLD.A.BORE" in e.message
+
+
+def test_ambiguity_routes_respect_p(run):
+    run("new box; new plate; d:←box; rigid; d:←world; n:←box; copy; p:←n:")
+    run("n:←plate")                     # under P: (the copy) there is one
+    mine = run.s.cursor("N")
+    e = run.fails("n:←world.plate")     # from the root there are two
+    got = []
+    for route in _routes(e.message):
+        run(route)
+        got.append(run.s.cursor("N"))
+    assert len(got) == 2 and mine in got and got[0] is not got[1]
