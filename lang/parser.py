@@ -501,16 +501,19 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
             return err
         exp = _expected_words(e.allowed or ())
         msg = f"unexpected character {ch!r}"
-        return PtrSyntaxError(msg + (f"; expected {exp}" if exp else ""), Pos(source, line, col))
+        return PtrSyntaxError(msg + (f"; expected {exp}" if exp else ""), Pos(source, line, col),
+                              hint=_lexical(source, line, col))
     if isinstance(e, UnexpectedToken):
         tok = e.token
         if tok.type == "$END":
             line, col = _end_pos(source)
         exp = _expected_words(e.expected or ())
-        hint = ""
-        if tok.type == "NAME" and tok.value.lower() in RESERVED:
+        hint = _lexical(source, line, col) if tok.type != "$END" else ""
+        if hint:
+            pass
+        elif tok.type == "NAME" and tok.value.lower() in RESERVED:
             hint = f"{tok.value} is a command word"
-        if tok.type in ("NUMBER",) and "ARROW" in (e.expected or ()):
+        elif tok.type in ("NUMBER",) and "ARROW" in (e.expected or ()):
             hint = "a value is pushed with ← (a:←3.14); a leading '-' is part of the number"
         msg = f"unexpected {_describe(tok)}" + (f"; expected {exp}" if exp else "")
         err = PtrSyntaxError(msg, Pos(source, line, col), hint=hint)
@@ -522,6 +525,14 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
         err.incomplete = True
         return err
     return PtrSyntaxError(str(e).splitlines()[0], Pos(source, line, col))
+
+
+def _lexical(source: Source, line: int, col: int) -> str:
+    """The reference's hint for the characters at (line, col): a Unicode minus, a non-ASCII
+    name, ``a:-3`` (see :func:`pointing.lang.reference.lexical_hint`)."""
+    from .reference import lexical_hint
+    text = source.line(line)
+    return lexical_hint(text[col - 1:], text[:col - 1]) if col >= 1 else ""
 
 
 def _end_pos(source: Source) -> tuple[int, int]:

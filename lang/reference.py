@@ -8,7 +8,8 @@ own line, ``REGISTERS`` each cursor and stack.  :func:`describe` is the one line
 """
 from __future__ import annotations
 
-__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "REGISTERS", "describe", "topic_of"]
+__all__ = ["HELP", "HELP_ALIASES", "OPERATORS", "REGISTERS", "LEXICAL_HINTS", "describe",
+           "topic_of", "lexical_hint"]
 
 # topic → (one line for the list, more for 'help TOPIC'); aliases map onto topics.
 HELP: dict[str, tuple[str, str]] = {
@@ -195,3 +196,47 @@ def describe(word: str) -> str | None:
         return op
     topic = topic_of(key)
     return HELP[topic][0] if topic is not None else None
+
+
+# What the reference says about characters typed wrong (docs/language.md, "Lexical rules"): the
+# parser's errors give these hints where the text goes wrong.
+LEXICAL_HINTS: dict[str, str] = {
+    "leading_minus": "a leading - belongs to the number: {reg}:-{num} is the operator - on {REG}: "
+                     "and a stray {num}, not a push; write {reg}:←-{num}",
+    "unicode_minus": "{ch} ({what}) is not a minus in PTR: type the ASCII hyphen-minus - "
+                     "(a:←-3, v 1 -2 0); -- or neg negates a value",
+    "non_ascii_name": "names are ASCII: a letter, then letters, digits and _; "
+                      "{ch} ({what}) is not one of them",
+    "non_ascii": "{ch} ({what}) is not a symbol of PTR; its Unicode symbols are ← ↑ ∧ ∨ ↔, "
+                 "each with an ASCII spelling (<- ^ /\\ \\/ <->)",
+}
+# The language's own non-ASCII symbols (the grammar's; a test compares), and dashes that look
+# like a minus.
+PTR_SYMBOLS = "←↑∧∨↔"
+_DASHES = "\u2212\u2010\u2011\u2012\u2013\u2014\u2015\ufe63\uff0d"
+
+
+def _what(ch: str) -> str:
+    import unicodedata
+    return f"U+{ord(ch):04X} {unicodedata.name(ch, 'a character')}"
+
+
+def lexical_hint(text: str, before: str = "") -> str:
+    """The reference's hint for a syntax error at ``text`` (the text from the error's
+    column on, its line only) after ``before`` (the line up to that column); '' if none."""
+    import re
+    ch = text[:1]
+    if not ch:
+        return ""
+    if ch in _DASHES:
+        return LEXICAL_HINTS["unicode_minus"].format(ch=ch, what=_what(ch))
+    if ord(ch) > 127 and ch not in PTR_SYMBOLS:
+        if ch.isalnum():
+            return LEXICAL_HINTS["non_ascii_name"].format(ch=ch, what=_what(ch))
+        return LEXICAL_HINTS["non_ascii"].format(ch=ch, what=_what(ch))
+    m = re.search(r"(?<![A-Za-z0-9_])([A-Za-z]):\s*-\s*$", before)
+    num = re.match(r"[0-9.][0-9.eE+-]*", text)
+    if m and num:
+        reg = m.group(1).lower()
+        return LEXICAL_HINTS["leading_minus"].format(reg=reg, REG=reg.upper(), num=num.group(0))
+    return ""
