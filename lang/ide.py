@@ -35,11 +35,10 @@ from typing import Iterable, Sequence
 
 from . import ast as A
 from .checker import check_program
+from .complete import HAND_ACTIONS, Completion, Place, candidates, matching, place  # noqa: F401
 from .errors import PtrError
 from .lexer import Tok, tokenize
-from .lexicon import lexicon
 from .macros import builtin_table, find_library, library_folder
-from .parser import SETTINGS
 from .recover import IncrementalParser, LineIndex, Recovered, Span, parse_all, statements
 from .reference import REGISTERS, describe
 
@@ -47,7 +46,6 @@ __all__ = ["Range", "Location", "Diagnostic", "Completion", "Hover", "Symbol", "
            "Analysis", "analyse", "diagnostics", "completions", "hover", "definition",
            "references", "symbols", "format_document"]
 
-HAND_ACTIONS = ("touch", "joints", "bend")
 _SIGNIFICANT_NOT = ("space", "comment")
 
 
@@ -72,14 +70,6 @@ class Diagnostic:
     severity: str  # 'error' | 'warning'
     message: str   # the message of ptr check, then its hint on a line of its own
     related: tuple = ()  # (Location, text) pairs: the macro call sites, the place in a library
-
-
-@dataclass(frozen=True, slots=True)
-class Completion:
-    label: str
-    kind: str      # keyword operator register macro parameter setting unit action node value
-    detail: str = ""
-    documentation: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -439,61 +429,21 @@ def diagnostics(an: Analysis) -> list[Diagnostic]:
 
 
 # -- completion ----------------------------------------------------------------------
-@dataclass
-class _Context:
-    local: list            # the significant tokens of the statement before the cursor
-    partial: Tok | None    # the word being typed
-    macro: MacroSite | None  # the macro whose body holds the cursor
-    params: tuple          # that macro's parameters (from its text, even if it does not parse)
-    in_block: bool
-    path: bool             # the cursor is where a file name goes
-
-
-_WORDISH = ("name", "keyword", "literal", "macro", "param", "op", "frame")
-
-
-def _context(an: Analysis, off: int) -> _Context:
+def _place(an: Analysis, off: int) -> tuple[Place, int]:
+    """The place at offset ``off`` (:func:`pointing.lang.complete.place` of the statement's
+    text before it), and where that statement's text starts."""
     doc = an.doc
     i = _span_index(doc.spans, off)
     if i is None:
-        return _Context([], None, None, (), False, False)
-    span = doc.spans[i]
-    toks = [t for t in _tokens_of(doc, span, upto=off) if t.kind not in _SIGNIFICANT_NOT]
-    partial = None
-    if toks and toks[-1].end == off and toks[-1].kind in _WORDISH + ("path",):
-        partial = toks.pop()
-    elif toks and toks[-1].end == off and toks[-1].kind == "other" and toks[-1].text == "$":
-        partial = toks.pop()
-    params: tuple = ()
-    macro = None
-    in_block = False
-    body_from = 0
-    if toks and toks[0].kind == "keyword" and toks[0].text.lower() == "macro":
-        j = 2
-        header = []
-        while j < len(toks) and toks[j].kind == "param":
-            header.append(toks[j].text[1:].upper())
-            j += 1
-        params = tuple(header)
-        if j < len(toks) and toks[j].kind in ("eq", "sep", "newline"):
-            in_block = toks[j].kind != "eq"
-            body_from = j + 1
-        else:
-            body_from = len(toks) + 1  # still in the header
-        macro = next((m for m in doc.macros if m.offset == span.start), None)
-        if macro is not None and not params:
-            params = macro.params
-    local = toks[body_from:]          # a macro's body, or the whole statement
-    cut = max((k for k, t in enumerate(local) if t.kind in ("sep", "newline")), default=-1)
-    local = [t for t in local[cut + 1:] if t.kind != "newline"]
-    in_header = body_from > len(toks)
-    if in_header:
-        local = toks
-    path = bool(local) and local[-1].kind == "keyword" and \
-        local[-1].text.lower() in lexicon().path_words and len(local) == 1
-    if partial is not None and partial.kind == "path":
-        path = True
-    return _Context(local, partial, macro, params if not in_header else (), in_block, path)
+        return place(""), off
+    start = doc.spans[i].start
+    return place(doc.text[start:off]), start
+
+
+def _macro_of(an: Analysis, pl: Place, start: int) -> MacroSite | None:
+    if pl.macro is None:
+        return None
+    return next((m for m in an.doc.macros if m.offset == start), None)
 
 
 def _node_names(an: Analysis) -> list[str]:
@@ -505,113 +455,28 @@ def _node_names(an: Analysis) -> list[str]:
 
 
 def completions(an: Analysis, line: int, col: int) -> list[Completion]:
-    """What may be typed at (line, col); the editor narrows the list as the user types."""
-    doc = an.doc
-    off = doc.lines.offset(line, col)
-    cx = _context(an, off)
-    lx = lexicon()
-    out: list[Completion] = []
-
-    def add(label, kind, detail="", documentation=""):
-        out.append(Completion(label, kind, detail or "", documentation or ""))
-
-    def statement_words():
-        for w in lx.statement_words:
-            add(w, "keyword", describe(w) or "")
-        if cx.in_block:
-            add("end", "keyword", "end — ends the block macro")
-
-    def operators(words_only=False):
-        for w in lx.spellings.get("OPNAME", ()):
-            if words_only and not w[:1].isalpha():
-                continue
-            add(w, "operator", describe(w) or "")
-
-    def registers():
-        for r in A.REGISTERS:
-            add(r.lower() + ":", "register", REGISTERS.get(r, ""))
-
-    def macros():
-        for name, m in sorted(_visible(an, off).items()):
-            add(name.lower(), "macro", m.signature, _macro_doc(m))
-
-    def params():
-        for p in cx.params:
-            add("$" + p.lower(), "parameter", f"parameter of macro {cx.macro.name.lower()}"
-                if cx.macro else "parameter of this macro")
-
-    def values():
-        registers()
-        add("v", "value", "v x y z — a vector")
-        add("t", "value", "t w θ φ x y z — a trans (rotate w° about z, θ° about y, φ° about z)")
-        for n in _node_names(an):
-            add(n, "node", "a node made by new, or one of the system's own")
-        params()
-
-    local = cx.local
-    if cx.path:
-        return []
-    if cx.partial is not None and cx.partial.text.startswith("$"):
-        params()
-        return out
-    first = local[0].text.lower() if local else ""
-    if not local:
-        statement_words()
-        macros()
-        registers()
-        operators()
-        params()
-    elif first == "macro":
-        return []
-    elif len(local) == 1 and local[0].kind == "register":
-        reg = local[0].text[0].upper()
-        for t in ("ARROW", "POP"):
-            for s in lx.spellings.get(t, ())[:2]:
-                add(s, "operator", describe(s) or "")
-        if reg in A.CURSORS:
-            for s in lx.spellings.get("NAV", ()):
-                add(s, "operator", describe(s) or "")
-        else:
-            for s in lx.spellings.get("EXCH", ())[:2]:
-                add(s, "operator", describe(s) or "")
-            operators()
-    elif local[-1].kind in ("arrow", "loc") or (len(local) == 1 and first in
-                                                 ("print", "kill", "copy", "show", "edit")):
-        values()
-    elif first == "hand":
-        if len(local) == 1:
-            for a in HAND_ACTIONS:
-                add(a, "action", f"hand {a}")
-        else:
-            params()
-    elif first == "set":
-        if len(local) == 1:
-            for s in SETTINGS:
-                add(s, "setting", describe("set") or "")
-        elif len(local) == 2 and local[1].text.lower() == "units":
-            for u in A.UNITS:
-                add(u, "unit", "a length unit")
-        else:
-            params()
-    elif local[0].kind in ("name", "macro"):   # the arguments of a macro call
-        params()
-        for n in _node_names(an):
-            add(n, "node", "a node made by new, or one of the system's own")
-    else:
-        params()
-    if cx.partial is not None and cx.partial.kind != "path":
-        low = cx.partial.text.lower()
-        out = [c for c in out if c.label.lower().startswith(low)] or out
-    return list({(c.label, c.kind): c for c in out}.values())
+    """What may be typed at (line, col); the editor narrows the list as the user types.
+    The words are :mod:`pointing.lang.complete`'s, as the REPL's Tab gives them."""
+    off = an.doc.lines.offset(line, col)
+    pl, start = _place(an, off)
+    site = _macro_of(an, pl, start)
+    if site is not None and not pl.params:
+        pl.params = site.params
+    macros = [Completion(name.lower(), "macro", m.signature, _macro_doc(m))
+              for name, m in sorted(_visible(an, off).items())]
+    out = candidates(pl, macros=macros, nodes=_node_names(an))
+    if pl.partial is not None and pl.partial.kind != "path":
+        out = matching(out, pl.partial.text) or out
+    return out
 
 
 def completion_start(an: Analysis, line: int, col: int) -> tuple[int, int]:
     """Where the word being typed at (line, col) begins (what a completion replaces)."""
     off = an.doc.lines.offset(line, col)
-    cx = _context(an, off)
-    if cx.partial is None:
+    pl, start = _place(an, off)
+    if pl.partial is None:
         return line, col
-    return an.doc.lines.line_col(cx.partial.start)
+    return an.doc.lines.line_col(start + pl.partial.start)
 
 
 # -- hover, definition, references ------------------------------------------------------
@@ -653,8 +518,8 @@ def hover(an: Analysis, line: int, col: int) -> Hover | None:
             return Hover(_macro_doc(m), rng)
         return None
     if kind == "param":
-        cx = _context(an, tok.end)
-        owner = f" of macro {cx.macro.name.lower()}" if cx.macro is not None else ""
+        pl, _ = _place(an, tok.end)
+        owner = f" of macro {pl.macro.lower()}" if pl.macro is not None else ""
         return Hover(f"`{text.lower()}` — a parameter{owner}: it stands for the argument "
                      "given at the call", rng)
     if kind == "register":

@@ -123,7 +123,8 @@ HELP: dict[str, tuple[str, str]] = {
              "REPL extensions.  The journal keeps everything either way."),
     "keys": ("keys — the keys of the interactive interpreter",
              "Enter runs the line (or adds a line to an unfinished macro/comment); Alt-Enter adds "
-             "a line; Tab completes commands, macros, nodes, scene frames and files; Up/Down "
+             "a line; Tab completes every word: commands, operators, registers, macros, nodes, "
+             "scene frames, settings and files; Up/Down "
              "history; Ctrl-C cancels the line or a running motion; Ctrl-D on an empty line "
              "leaves; PageUp/PageDown scroll the tree.  In jog mode: x/X y/Y z/Z, a/A b/B c/C, "
              "f (frame), j (joints) and 1-6, +/-, Enter, Ctrl-C."),

@@ -1,16 +1,18 @@
-"""Completion of PTR text in the input line (the highlighting is :mod:`.highlight`).
+"""Tab completion of PTR text in the input line (the highlighting is :mod:`.highlight`).
 
-:func:`make_completer` offers commands, macros, nodes, scene frames and files.
+What fits where is the language's own (:mod:`pointing.lang.complete`, the same logic as the
+language server's): every statement word, operator and register, macros, the nodes of the
+tree, scene frames after ``hand touch``, settings, units, fit kinds, export formats, help
+topics, and file names after ``save load al use`` and ``export FORMAT``.  This module only
+turns those into prompt_toolkit completions.
 """
 from __future__ import annotations
 
-import re
 from typing import Callable
 
-from pointing.lang.ast import EXPORT_FORMATS
+from pointing.lang.complete import candidates, matching, place
 from pointing.runtime.repl.core import REPL_COMMANDS, View
-from pointing.runtime.repl.help import HELP
-from pointing.runtime.repl.highlight import PATH_WORDS, STATEMENT_WORDS, tokens
+from pointing.runtime.repl.help import HELP, HELP_ALIASES
 
 
 def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]):
@@ -18,63 +20,22 @@ def make_completer(get_view: Callable[[], View], get_frames: Callable[[], tuple]
     from prompt_toolkit.document import Document
 
     paths = PathCompleter(expanduser=True)
+    topics = tuple(sorted(set(HELP) | {w for w in HELP_ALIASES if w[:1].isalpha()}))
 
     class PtrCompleter(Completer):
-        """Commands and macros at the start of a statement; nodes after @ | ← kill copy
-        show edit; scene frames after hand touch; files after save load al use; formats, then
-        files, after export."""
+        """The words that fit at the cursor (see :mod:`pointing.lang.complete`)."""
 
         def get_completions(self, document, complete_event):
-            before = document.text_before_cursor
-            stmt = re.split(r"[;\n]", before)[-1]
-            m = re.search(r"[A-Za-z0-9_.:$~/\-]*$", stmt)
-            word = m.group(0)
-            head = stmt[: m.start()]
-            toks = [(k, t) for k, t in tokens(head) if k not in ("space", "comment", "newline")]
-            view = get_view()
-            first = toks[0][1].lower() if toks else ""
-
-            def offer(cands, meta):
-                low = word.lower()
-                for c in cands:
-                    if c.lower().startswith(low) and c.lower() != low:
-                        yield Completion(c, start_position=-len(word), display_meta=meta)
-
-            if first in PATH_WORDS and len(toks) == 1:
+            pl = place(document.text_before_cursor)
+            word = pl.partial.text if pl.partial is not None else ""
+            if pl.path:
                 yield from paths.get_completions(Document(word, len(word)), complete_event)
                 return
-            if not toks:
-                if ":" in word:
-                    return
-                yield from offer(STATEMENT_WORDS, "command")
-                yield from offer(view.macros, "macro")
-                yield from offer(REPL_COMMANDS, "REPL")
-                return
-            last_kind, last = toks[-1]
-            if first == "hand":
-                if len(toks) == 1:
-                    yield from offer(("touch", "joints", "bend"), "hand action")
-                elif len(toks) == 2 and toks[1][1].lower() == "touch":
-                    yield from offer(get_frames(), "scene frame")
-                return
-            if first == "set":
-                if len(toks) == 1:
-                    yield from offer(("units", "noise", "seed", "speed"), "setting")
-                elif len(toks) == 2 and toks[1][1].lower() == "units":
-                    yield from offer(("inches", "cm", "mm", "m"), "unit")
-                return
-            if first == "export":  # export FORMAT [FILE]
-                if len(toks) == 1:
-                    yield from offer(EXPORT_FORMATS, "export format")
-                elif len(toks) == 2:
-                    yield from paths.get_completions(Document(word, len(word)), complete_event)
-                return
-            if first == "help" and len(toks) == 1:
-                yield from offer(sorted(HELP), "help")
-                return
-            if last_kind in ("loc", "arrow") or (len(toks) == 1 and first in ("kill", "copy", "show", "edit")):
-                yield from offer(view.names, "node")
+            view = get_view()
+            frames = get_frames() if pl.first == "hand" else ()
+            found = candidates(pl, macros=view.macros, nodes=view.names, frames=frames,
+                               commands=REPL_COMMANDS, help_topics=topics)
+            for c in matching(found, word, exact=False):
+                yield Completion(c.label, start_position=-len(word), display_meta=c.kind)
 
     return PtrCompleter()
-
-
