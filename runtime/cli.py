@@ -197,36 +197,57 @@ def arm_spec(args, header=None):
                                 words.get("arm_pointer"))
 
 
+class _Refused(Exception):
+    """A command's input could not be had; its message is printed and ``code`` is the exit."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.message, self.code = message, code
+
+
+def _read_model(who: str, model: str, units: str | None = None):
+    """(world, root, units) of MODEL.json (from ``save``) or MODEL.al, the one reader of
+    ``ptr al`` and ``ptr export``. ``units`` converts a saved model (an AL file is read in
+    those units; inches when None). A file that cannot be read raises ``_Refused`` with exit
+    status 2, a malformed one with 1; a PtrError in an AL file is left to the caller."""
+    from pointing.lang import fileio, model_io
+    path = Path(model)
+    if path.suffix.lower() == ".al":
+        from pointing.lang.al_reader import read_al
+        try:
+            text = fileio.read_text(path, "al")
+        except fileio.FileProblem as e:
+            raise _Refused(f"{who}: {e}", 2) from None
+        units = units or "inches"
+        world = read_al(text, str(path), units=units)
+        return world, world.root, units
+    try:
+        world, root, saved_units = model_io.load(path)
+    except model_io.UnreadableModel as e:
+        raise _Refused(f"{who}: {e}", 2) from None
+    except model_io.ModelFileError as e:
+        raise _Refused(f"{who}: error: {e}", 1) from None
+    if units and units != saved_units:
+        try:
+            model_io.convert_units(world, saved_units, units, str(path))
+        except model_io.ModelFileError as e:
+            raise _Refused(f"{who}: error: {e}", 1) from None
+        return world, root, units
+    return world, root, saved_units
+
+
 def _cmd_al(args) -> int:
     from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
     from pointing.lang.errors import PtrError
-    path = Path(args.model)
     try:
-        if path.suffix.lower() == ".al":
-            from pointing.lang.al_reader import read_al
-            try:
-                text = fileio.read_text(path, "al")
-            except fileio.FileProblem as e:
-                print(f"ptr al: {e}", file=sys.stderr)
-                return 2
-            units = args.units or "inches"
-            world = read_al(text, str(path), units=units)
-            root = world.root
-        else:
-            world, root, units = model_io.load(path)
-            if args.units:
-                model_io.convert_units(world, units, args.units, str(path))
-                units = args.units
+        world, root, units = _read_model("ptr al", args.model, args.units)
         import gc
         gc.freeze()  # the model lives to the end: no collection need walk it again
         out = compile_al(world, root, units=units, include_system=args.system)
-    except model_io.UnreadableModel as e:
-        print(f"ptr al: {e}", file=sys.stderr)
-        return 2
-    except model_io.ModelFileError as e:
-        print(f"ptr al: error: {e}", file=sys.stderr)
-        return 1
+    except _Refused as e:
+        print(e.message, file=sys.stderr)
+        return e.code
     except PtrError as e:
         print(e.render(), file=sys.stderr)
         return 1
@@ -243,23 +264,10 @@ def _cmd_al(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    from pointing.lang import exports, model_io
-    from pointing.lang.errors import PtrError
-    path = Path(args.model)
+    from pointing.lang import exports
+    from pointing.lang.errors import NOWHERE, PtrError
     try:
-        if path.suffix.lower() == ".al":
-            from pointing.lang.al_reader import read_al
-            from pointing.lang import fileio
-            try:
-                text = fileio.read_text(path, "al")
-            except fileio.FileProblem as e:
-                print(f"ptr export: {e}", file=sys.stderr)
-                return 2
-            units = "inches"
-            world = read_al(text, str(path), units=units)
-            root = world.root
-        else:
-            world, root, units = model_io.load(path)
+        world, root, units = _read_model("ptr export", args.model)
         if args.output:
             try:
                 count = exports.export_file(world, root, args.to, args.output, units)
@@ -277,11 +285,10 @@ def _cmd_export(args) -> int:
                   f"(ptr export {args.model} --to {args.to} -o cell_{args.to})", file=sys.stderr)
             return 2
         out = exports.export_text(world, root, args.to, units)
-    except model_io.ModelFileError as e:
-        print(f"ptr export: error: {e}", file=sys.stderr)
-        return 1
+    except _Refused as e:
+        print(e.message, file=sys.stderr)
+        return e.code
     except PtrError as e:
-        from pointing.lang.errors import NOWHERE
         print(f"ptr export: {e.render()}" if e.pos is NOWHERE else e.render(), file=sys.stderr)
         return 1
     sys.stdout.write(out)

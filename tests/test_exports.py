@@ -533,8 +533,20 @@ def test_ptr_export_bad_input(tmp_path):
     assert r.returncode == 2 and "no export format 'step'" in r.stderr
     r = ptr("export", str(tmp_path / "m.json"), "--to", "tf")
     assert r.returncode == 2 and "-o" in r.stderr and "folder" in r.stderr
+    # ptr export and ptr al read a model through one reader: a file that cannot be read is
+    # exit status 2 for both, worded alike; a malformed one is 1 for both
     r = ptr("export", str(tmp_path / "nope.json"), "--to", "sdf")
-    assert r.returncode == 1 and "no such file" in r.stderr
+    a = ptr("al", str(tmp_path / "nope.json"))
+    assert r.returncode == 2 and a.returncode == 2 and "no such file" in r.stderr
+    assert r.stderr.replace("ptr export", "ptr al") == a.stderr
+    bad = tmp_path.parent / (tmp_path.name + "-bad.json")
+    bad.write_text('{"format": "pointing-model", "version": 2, "units": []}')
+    r = ptr("export", str(bad), "--to", "sdf")
+    a = ptr("al", str(bad))
+    assert r.returncode == 1 and a.returncode == 1 and "error:" in r.stderr
+    assert r.stderr.replace("ptr export", "ptr al") == a.stderr
+    r = ptr("export", str(tmp_path), "--to", "sdf")  # a folder: refused before reading
+    assert r.returncode == 2 and "ptr export:" in r.stderr
     r = ptr("export", str(tmp_path / "m.json"), "--to", "sdf", "-o", str(tmp_path / "no" / "x.sdf"))
     assert r.returncode == 2 and "cannot write" in r.stderr
     r = ptr("run", "-", "--no-arm", "--export", "sdf")
