@@ -523,8 +523,12 @@ def check_program(program: A.Program, *, base_dir: Path | None = None,
     expander = Expander(table, search_path, warn=checker.report)
     state = checker.state
     run = checker.run
+    expands = (A.MacroCall, A.MacroDef, A.Use)   # any other statement is its own expansion
     for i, stmt in enumerate(program.statements):
         checker.anchor = i
+        if type(stmt) not in expands:
+            run(stmt)
+            continue
         try:
             prims = expander.expand(stmt, base_dir)
         except PtrError as e:

@@ -351,7 +351,9 @@ class Expander:
 
     # -- public ---------------------------------------------------------------
     def expand(self, stmt, base_dir: Path | None) -> list:
-        """The primitive statements ``stmt`` stands for (raises PtrError)."""
+        """The primitive statements ``stmt`` stands for (raises PtrError).  Only a macro call,
+        a macro definition and ``use`` are changed; any other statement is ``[stmt]`` (the
+        interpreter and the checker count on it, and skip this call for them)."""
         t = type(stmt)
         if t is A.MacroCall:
             out: list = []

@@ -465,7 +465,10 @@ def _binary(op: str, a: Value, b: Value) -> Value:
         raise _undefined(op, a, b)
     if op == "cross":
         if ka == "vector" and kb == "vector":
-            return Vector(np.cross(a.v, b.v))
+            # np.cross's own formula, in floats (the same roundings, without its overhead)
+            a0, a1, a2 = a.v.tolist()
+            b0, b1, b2 = b.v.tolist()
+            return Vector(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
         raise _undefined("cross", a, b)
     raise ValueError_(f"unknown operator {op}")
 

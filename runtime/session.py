@@ -47,6 +47,7 @@ CURSOR_DEPTH = 4
 STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
 
 
+_EXPANDS = frozenset((A.MacroCall, A.MacroDef, A.Use))   # what Expander.expand changes
 _METHOD: dict[tuple, Callable] = {}   # (session class, statement class) -> the method that runs it
 
 
@@ -255,7 +256,10 @@ class Session:
         self.world.begin()
         self._rng_saved, self._in_statement = None, True
         try:
-            for prim in self.expander.expand(stmt, base_dir):
+            # only macro calls, definitions and use expand; any other statement is its own
+            # expansion (what Expander.expand returns for it)
+            prims = self.expander.expand(stmt, base_dir) if type(stmt) in _EXPANDS else (stmt,)
+            for prim in prims:
                 try:
                     self._exec(prim)
                 except PtrError as e:
@@ -397,7 +401,8 @@ class Session:
         if isinstance(src, A.VectorLit):
             return Vector(self._atom(src.x), self._atom(src.y), self._atom(src.z))
         if isinstance(src, A.TransLit):
-            return Trans.from_angles(*(self._atom(a) for a in src.atoms))
+            return Trans.from_angles(*[a.value if type(a) is A.Number else self._atom(a)
+                                       for a in src.atoms])
         if isinstance(src, A.Register):
             if src.reg in A.STACKS:
                 if src.pop:
