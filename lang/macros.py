@@ -31,7 +31,6 @@ What an argument may stand for
 """
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
@@ -45,11 +44,17 @@ from . import ast as A
 from . import fileio
 from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
+from .spelling import did_you_mean
 from .numbers import fmt_number
 
 __all__ = ["MacroTable", "Expander", "builtin_table", "library_folder", "find_library"]
 
 LIBRARY_PACKAGE = "pointing.lang.library"
+# The memo's names of the cursors (CURNODE …): typed as a statement, a hint names the cursor.
+MEMO_CURSORS = {"curnode": "n:", "curdad": "d:", "curpath": "p:", "curref": "r:",
+                "curmove": "m:", "curtop": "t:", "curkill": "k:"}
+# What may begin a statement (the command words, operators, mnemonics; not v t end).
+_START_WORDS = sorted(RESERVED - {"v", "t", "end"}) + list(MEMO_CURSORS)
 MAX_DEPTH = 100            # macros calling macros, this deep at most
 MAX_STATEMENTS = 100_000    # what one top-level call may expand to
 
@@ -502,13 +507,14 @@ class Expander:
 
     def _unknown(self, call: A.MacroCall) -> PtrNameError:
         names = self.table.names()
-        close = difflib.get_close_matches(call.name, names, n=3, cutoff=0.6)
-        close_words = difflib.get_close_matches(call.name.lower(), sorted(RESERVED), n=2,
-                                                cutoff=0.75)
-        hints = [c.lower() for c in close] + close_words
-        if hints:
-            hint = "did you mean " + " or ".join(dict.fromkeys(hints)) + "?"
-        else:
+        cursor = MEMO_CURSORS.get(call.name.lower())
+        if cursor is not None:
+            return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
+                                via=call.via, hint=f"{call.name} is the memo's name for the cursor "
+                                f"{cursor.upper()}; write {cursor} (as in {cursor}←world)")
+        hint = did_you_mean(call.name, [n.lower() for n in names] + _START_WORDS,
+                            shown=lambda w: MEMO_CURSORS.get(w, w))
+        if not hint:
             hint = "known macros: " + " ".join(n.lower() for n in names)
         return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
                             via=call.via, hint=hint)

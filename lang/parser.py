@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import gc
 import math
+import re
 from functools import lru_cache
 from importlib import resources
 
@@ -214,7 +215,7 @@ class _Build:
         kind = kind_tok.value.lower()
         if kind not in A.FIT_KINDS:
             raise self._err(f"there is no fit {kind_tok.value!r}", kind_tok,
-                            "fits are: " + ", ".join(A.FIT_KINDS))
+                            _hint(kind_tok.value, A.FIT_KINDS, "fits are: " + ", ".join(A.FIT_KINDS)))
         self._stack_only(reg, children[0], "fit")
         axes = None
         if args and args[-1].type == "NAME":
@@ -326,7 +327,8 @@ class _Build:
             what = fmt.value.lower()
             if what not in A.EXPORT_FORMATS:
                 raise self._err(f"there is no export format {fmt.value!r}", fmt,
-                                "formats are: " + ", ".join(A.EXPORT_FORMATS))
+                                _hint(fmt.value, A.EXPORT_FORMATS,
+                                      "formats are: " + ", ".join(A.EXPORT_FORMATS)))
         return A.Export(what, children[2] if len(children) > 2 else None, pos=self._p(kw))
 
     def use(self, children):
@@ -346,10 +348,11 @@ class _Build:
         setting = name_tok.value.lower()
         if setting not in SETTINGS:
             raise self._err(f"there is no setting {name_tok.value!r}", name_tok,
-                            "settings are: units, noise, seed, speed")
+                            _hint(name_tok.value, SETTINGS, "settings are: units, noise, seed, speed"))
         if setting == "units":
             if not (value.type == "NAME" and value.value.lower() in A.UNITS):
-                raise self._err("set units takes inches, cm, mm or m", value)
+                raise self._err("set units takes inches, cm, mm or m", value,
+                                _hint(value.value, A.UNITS) if value.type == "NAME" else "")
             value = value.value.lower()
         elif value.type == "NUMBER":
             value = self._num(value)
@@ -404,8 +407,9 @@ class _Build:
                 raise self._err("hand bend takes a vector: hand bend v x y z", action_tok)
             return A.HandBend(args[0], pos=pos)
         raise self._err(f"there is no hand action {action_tok.value!r}", action_tok,
-                        "hand actions are: touch, joints, bend; hand alone lists the queue, "
-                        "hand clear empties it")
+                        _hint(action_tok.value, ("touch", "joints", "bend", "clear"),
+                              "hand actions are: touch, joints, bend; hand alone lists the "
+                              "queue, hand clear empties it"))
 
     def hand_args(self, children):
         return list(children)
@@ -464,6 +468,15 @@ class _Build:
 _BUILD = _Build()
 
 
+def _hint(word: str, choices, then: str = "") -> str:
+    """``did you mean units?`` for a word near one of ``choices`` (then ``then``)."""
+    from .spelling import did_you_mean
+    near = did_you_mean(word, choices)
+    if near and then:
+        return f"{near} ({then})"
+    return near or then
+
+
 def _expected_words(expected) -> str:
     words = []
     for t in sorted(expected):
@@ -509,6 +522,8 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
             line, col = _end_pos(source)
         exp = _expected_words(e.expected or ())
         hint = _lexical(source, line, col) if tok.type != "$END" else ""
+        if not hint:
+            hint = _word_hint(tok, e.expected or (), source, line, col)
         if hint:
             pass
         elif tok.type == "NAME" and tok.value.lower() in RESERVED:
@@ -525,6 +540,50 @@ def _translate(e: UnexpectedInput, source: Source) -> PtrSyntaxError:
         err.incomplete = True
         return err
     return PtrSyntaxError(str(e).splitlines()[0], Pos(source, line, col))
+
+
+_MEMO_CURSORS = {"curnode": "n", "curdad": "d", "curpath": "p", "curref": "r", "curmove": "m",
+                 "curtop": "t", "curkill": "k"}
+
+
+def _word_hint(tok, expected, source: Source, line: int, col: int) -> str:
+    """'did you mean …?' for a word where the grammar wanted one of its fixed words (an
+    operator after a register: ``a:inversee``), for a register written with more than one
+    letter (``nn:``), and for a statement that begins with a word near a command word
+    (``pirnt a:``, whose error comes later in the statement)."""
+    from .lexicon import lexicon
+    from .spelling import did_you_mean
+    lx = lexicon()
+    text = source.line(line)
+    if tok.type in ("NAME", "PATH") and tok.value[:1].isalpha():
+        words: list[str] = []
+        for t in expected:
+            if t in lx.spellings:
+                words.extend(lx.words_of(t))
+            else:
+                pat = lx.patterns.get(t)
+                if pat is not None and pat.pattern.replace("\\", "").isalpha() and len(pat.pattern) > 1:
+                    words.append(pat.pattern.lower())
+        near = did_you_mean(tok.value.split(".")[0], words)
+        if near:
+            return near
+    head = text[:max(col - 1, 0)]
+    m = re.search(r"(?<![A-Za-z0-9_$.])([A-Za-z][A-Za-z0-9_]+)\Z", head)
+    if m and text[col - 1:col] == ":":
+        word = m.group(1).lower()
+        letters = [c for c in dict.fromkeys((_MEMO_CURSORS.get(word, ""), word[0], word[-1]))
+                   if c and c.upper() in A.REGISTERS]
+        guess = f"did you mean {' or '.join(c + ':' for c in letters)}? " if letters else ""
+        return (f"{guess}a register is one letter and a colon: cursors n: d: p: r: m: t: k:, "
+                "stacks a: b: o:")
+    start = max(head.rfind(";"), -1) + 1
+    first = re.match(r"\s*([A-Za-z][A-Za-z0-9_]*)", text[start:])
+    if first and first.end() + start < col and first.group(1).lower() not in RESERVED:
+        word = first.group(1)
+        near = did_you_mean(word, sorted(RESERVED - {"v", "t", "end"}))
+        if near:
+            return f"{word} is not a command word; {near}"
+    return ""
 
 
 def _lexical(source: Source, line: int, col: int) -> str:

@@ -16,13 +16,13 @@ Lengths in XF are in the session's unit; this module does not care which.
 """
 from __future__ import annotations
 
-import difflib
 import itertools
 import math
 from typing import Iterator
 
 from .ast import SYSTEM_NAMES  # noqa: F401  (re-exported: model_io and the runtime use it from here)
 from .errors import PtrNameError, PtrRuntimeError
+from .spelling import did_you_mean
 from .values import IDENTITY, Trans
 
 INDEPENDENT, RIGID, NONRIGID = 0, 1, 2
@@ -309,8 +309,7 @@ class World:
             return found[0]
         where = self.path(scope)
         if not found:
-            close = difflib.get_close_matches(name, list(self.by_name), n=5, cutoff=0.6)
-            hint = ("did you mean " + ", ".join(close) + "?") if close else ""
+            hint = did_you_mean(name, self.by_name, n=5)
             if bucket:
                 elsewhere = ", ".join(self.path(n) for n in itertools.islice(bucket.values(), 6))
                 hint = f"there is {name} elsewhere: {elsewhere}; name an ancestor or change P:"

@@ -66,3 +66,90 @@ def test_lexical_hints_in_ptr_check():
     problems = check_text("new a\na:←−3\nnew ßx\n", "c.ptr")
     assert [(p.pos.line, p.pos.col) for p in problems] == [(2, 4), (3, 5)]
     assert "ASCII hyphen-minus" in problems[0].hint and "names are ASCII" in problems[1].hint
+
+
+# -- did you mean …? for every word ------------------------------------------------
+from pointing.lang.spelling import close, did_you_mean, distance  # noqa: E402
+
+
+def test_the_measure():
+    assert distance("nwe", "new") == 1 and distance("inversee", "inverse") == 1
+    assert distance("kitten", "sitting") == 3 and distance("abc", "abc") == 0
+    assert distance("kitten", "sitting", limit=1) == 2          # capped above the limit
+    assert close("nwe", ["new", "neg", "kill"]) == ["new"]
+    assert close("constr", ["construct", "cross"]) == ["construct"]   # a prefix
+    assert close("la", ["al", "a"]) == ["al"] and close("q", ["a", "b"]) == []
+    assert close("zzzz", ["new", "kill"]) == [] and did_you_mean("zzzz", ["new"]) == ""
+    assert did_you_mean("movea", ["amove", "dmove", "new"]) == "did you mean amove or dmove?"
+
+
+@pytest.mark.parametrize("text,col,hint", [
+    ("nwe bracket", 1, "did you mean new?"),
+    ("new x; rigdi", 8, "did you mean rigid?"),
+    ("construkt", 1, "did you mean construct?"),
+    ("recrod", 1, "did you mean record?"),                    # a built-in macro
+    ("macro probe = a:←1\nprobr", 1, "did you mean probe?"),  # the file's own macro
+    ("shwo", 1, "did you mean show?"),
+    ("curnode", 1, "CURNODE is the memo's name for the cursor N:; write n: (as in n:←world)"),
+])
+def test_unknown_words_at_a_statement_start(text, col, hint):
+    problems = check_text(text + "\n", "w.ptr")
+    assert len(problems) == 1
+    p = problems[0]
+    assert p.pos.col == col and p.hint == hint, p.render()
+    assert "there is no command or macro named" in p.message
+
+
+def test_an_unknown_word_with_nothing_close_lists_the_macros():
+    p = check_text("zzzzq\n", "w.ptr")[0]
+    assert p.hint.startswith("known macros: ")
+
+
+@pytest.mark.parametrize("text,col,hint", [
+    ("a:←1; a:inversee", 9, "did you mean inverse?"),
+    ("a:magnn", 3, "did you mean magn?"),
+    ("a:cosntruct", 3, "did you mean construct?"),
+    ("n:getdda", 3, "did you mean getdad?"),
+    ("a:←1; a:exhc", 9, "did you mean exch?"),
+    ("set unit inches", 5, "did you mean units? (settings are: units, noise, seed, speed)"),
+    ("set units inchs", 11, "did you mean inches?"),
+    ("hand tuch bracket", 6, "did you mean touch? (hand actions are: touch, joints, bend; hand "
+                             "alone lists the queue, hand clear empties it)"),
+    ("a:fit circel 3", 7, "did you mean circle? (fits are: point, line, plane, circle, frame)"),
+    ("export sdff", 8, "did you mean sdf? (formats are: sdf, urdf, directives, tf)"),
+    ("a:←1; pirnt a:", 14, "pirnt is not a command word; did you mean print?"),
+])
+def test_syntax_errors_suggest_the_word_meant(text, col, hint):
+    e = syntax_error(text)
+    assert e.pos.col == col and e.hint == hint, e.render()
+    assert check_text(text + "\n", "w.ptr")[0].hint == hint      # ptr check says the same
+
+
+def test_a_register_written_with_more_letters():
+    e = syntax_error("nn:←bracket")
+    assert e.hint.startswith("did you mean n:? a register is one letter and a colon")
+    assert syntax_error("curnode:←x").hint.startswith("did you mean n:?")
+
+
+def test_node_names_get_a_hint_at_run_time(run):
+    run("new bracket; new beam")
+    e = run.fails("n:←brackte")
+    assert e.hint == "did you mean BRACKET?" and (e.pos.line, e.pos.col) == (1, 4)
+    assert run.fails("n:←zzzzzz").hint == ""       # nothing close: no hint
+    e = run.fails("n:←fiducail")
+    assert e.hint == "did you mean FIDUCIAL?"
+
+
+def test_help_suggests_a_topic():
+    from pointing.lang.macros import builtin_table
+    from pointing.runtime.repl.help import help_text
+    assert "did you mean record?" in help_text("recrod", builtin_table())
+    assert "did you mean free?" in help_text("fre")
+    assert help_text("zzzzzz") == "there is no help for 'zzzzzz'; help lists the commands"
+
+
+def test_scene_frames_get_a_hint(arm_workcell):
+    from pointing.runtime.arms.base import ArmError
+    with pytest.raises(ArmError) as info:
+        arm_workcell.frame_pose("bracket::bor")
+    assert "(did you mean bracket::bore?)" in str(info.value)

@@ -619,8 +619,11 @@ class SimulatedArm(Manipulator):
             if len(matches) == 1:
                 T = self._frames[matches[0]]
         if T is None:
-            raise ArmError(f"there is no scene frame {name!r}; the scene frames are: "
-                           f"{', '.join(sorted(self._frames))}", "unknown frame")
+            from pointing.lang.spelling import did_you_mean
+            near = did_you_mean(str(name), self._frames)
+            raise ArmError(f"there is no scene frame {name!r}{f' ({near})' if near else ''}; "
+                           f"the scene frames are: {', '.join(sorted(self._frames))}",
+                           "unknown frame")
         return T.copy()
 
     def _collect_scene_frames(self) -> dict[str, np.ndarray]:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pointing.lang.reference import HELP, HELP_ALIASES  # the one table of descriptions
+from pointing.lang.spelling import did_you_mean
 
 __all__ = ["HELP", "HELP_ALIASES", "help_text"]
 
@@ -26,5 +27,9 @@ def help_text(word: str = "", table=None, view_url: str | None = None) -> str:
         head = f"{mdef.name} is a {kind}: {mdef.name.lower()}{(' ' + params) if params else ''}"
         where = f"\n  defined at {mdef.pos}" if mdef.pos.source is not None else ""
         return head + where
-    return f"there is no help for {word!r}; help lists the commands"
+    words = list(HELP) + [w for w in HELP_ALIASES if w[:1].isalpha()]
+    if table is not None:
+        words += [n.lower() for n in table.names()]
+    near = did_you_mean(word, words)
+    return f"there is no help for {word!r}; " + (f"{near} " if near else "") + "help lists the commands"
 
