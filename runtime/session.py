@@ -689,7 +689,7 @@ class Session:
             self._arm_call(lambda: self.arm.person_moves_to(q))
         except PtrError as e:
             self.dropped.append(action)
-            raise PtrRuntimeError(f"{e.message}; {self.action_text(action)} (queued at line "
+            raise PtrRuntimeError(f"{e.message}; {self.action_text(action, 10)} (queued at line "
                                   f"{action.pos.line}) was dropped from the queue", hint=e.hint
                                   or "queue another hand action; hand lists the queue") from None
         self.sync_arm()
@@ -698,19 +698,21 @@ class Session:
 
     _x_Joy = _x_Free
 
-    def action_text(self, action: HandAction) -> str:
-        """A queued action as the statement that queues it, in the session's units."""
+    def action_text(self, action: HandAction, digits: int | None = None) -> str:
+        """A queued action as the statement that queues it, in the session's units (full
+        precision, as the journal needs; ``digits``: rounded, as ``hand`` lists it)."""
         if action.kind == "touch":
             off = np.asarray(action.offset_m if action.offset_m is not None else np.zeros(3))
-            tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off / self.metres)
+            tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v, digits)
+                                                              for v in off / self.metres)
             d = getattr(action, "direction", None)
             if d is not None:
-                tail += " from v " + " ".join(fmt_number(float(v)) for v in d)
+                tail += " from v " + " ".join(fmt_number(float(v), digits) for v in d)
             return f"hand touch {action.frame}{tail}"
         kinds = self.arm.joint_kinds if self.has_arm else ()
         vals = [float(v) / self.metres if k == "prismatic" else math.degrees(float(v))
                 for v, k in zip(action.q, kinds)]
-        return "hand joints " + " ".join(fmt_number(v) for v in vals)
+        return "hand joints " + " ".join(fmt_number(v, digits) for v in vals)
 
     def _x_HandList(self, st: A.HandList) -> None:
         if not self.queue:
@@ -718,7 +720,7 @@ class Session:
             return
         lines = [f"{len(self.queue)} hand action{'s' if len(self.queue) != 1 else ''} queued "
                  "(the next free or joy carries out the first):"]
-        lines += [f"  {i + 1}. {self.action_text(a)}" for i, a in enumerate(self.queue)]
+        lines += [f"  {i + 1}. {self.action_text(a, 10)}" for i, a in enumerate(self.queue)]
         self.out("\n".join(lines))
 
     def _x_HandClear(self, st: A.HandClear) -> None:

@@ -207,3 +207,12 @@ def test_hand_and_hand_clear_parse_format_and_check():
     diags = check_text("hand touch bracket; hand clear; free\n", "<t>")
     assert any("nothing to do" in d.message for d in diags)
     assert not check_text("hand touch bracket; hand; free\n", "<t>")
+
+
+def test_hand_lists_the_actions_as_typed(workcell):
+    # Issue 13 (noticed): 60° went to radians and back as 59.99999999999999 in the list.
+    out = []
+    s = Session(arm=workcell, out=out.append)
+    assert s.run_text("hand joints 10 60 30 0 45 0; hand touch bracket v 0.1 0 0.3; hand") == 0
+    assert out[-1].splitlines()[1:] == ["  1. hand joints 10 60 30 0 45 0",
+                                        "  2. hand touch bracket v 0.1 0 0.3"]
