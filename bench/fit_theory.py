@@ -78,6 +78,27 @@ def circle_crb(centre, normal, radius, phis, sigma, xref=(1.0, 0.0, 0.0)):
     return bound(measure, quantity, theta, sigma)
 
 
+def circle_crb_of(points, centre, normal, sigma, xref=(1.0, 0.0, 0.0)):
+    """:func:`circle_crb` for the true points themselves: the radius and each point's angle
+    taken in the basis the model uses, and the model checked to give back the points (so the
+    bound is for the very points the trials touch)."""
+    Q = np.asarray(points, float)
+    c0, n0 = np.asarray(centre, float), _unit(np.asarray(normal, float))
+    e1, e2 = _basis(n0)
+    d = Q - c0
+    if np.max(np.abs(d @ n0)) > 1e-9 * max(1.0, float(np.max(np.abs(Q)))):
+        raise ValueError("the points are not in the circle's plane")
+    radii = np.linalg.norm(d, axis=1)
+    r = float(radii.mean())
+    if np.max(np.abs(radii - r)) > 1e-9 * max(1.0, r):
+        raise ValueError("the points are not on one circle round the centre")
+    phis = np.arctan2(d @ e2, d @ e1)
+    model = c0 + r * (np.outer(np.cos(phis), e1) + np.outer(np.sin(phis), e2))
+    if np.max(np.abs(model - Q)) > 1e-9 * max(1.0, float(np.max(np.abs(Q)))):
+        raise ValueError("the circle model does not give back the points")
+    return circle_crb(c0, n0, r, phis, sigma, xref)
+
+
 def plane_crb(points, sigma, xref=(1.0, 0.0, 0.0)):
     """True points qᵢ on a plane; θ = (tilt a b, offset d, (sᵢ, tᵢ) in the plane).  The
     quantity: the centroid of the true points and the frame of the normal."""

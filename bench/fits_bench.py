@@ -103,10 +103,8 @@ def fits_group(quick: bool, log) -> list[Figure]:
         run(reset + f"\nset noise {sigma:g}\nset seed {int(sigma * 1000) + 7}")
         cases = (
             ("fit circle 8", rim_text, rim_true.mean(axis=0), circle_aim,
-             T.circle_crb(rim_true.mean(axis=0), circle_aim[:, 2], RIM_RADIUS,
-                          [math.atan2(*(circle_aim.T @ (p - rim_true.mean(axis=0)))[[1, 0]])
-                           for p in rim_true],
-                          sigma, xref=np.array([1.0, 0, 0]))),
+             T.circle_crb_of(rim_true, rim_true.mean(axis=0), circle_aim[:, 2], sigma,
+                             xref=np.array([1.0, 0, 0]))),
             ("fit plane 6", grid_text, grid_true.mean(axis=0), plane_aim,
              T.plane_crb(grid_true, sigma)),
             ("fit frame 2 2 2", frame_text, o, bracket.R, T.frame_crb(o, pz, px, (2, 2, 2), sigma)),

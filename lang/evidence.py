@@ -2,10 +2,13 @@
 
 Every ``record`` (a fetch of ``|pointer``) keeps a :class:`Pointing`: the joint vector the
 arm was at, the POINTER model (its XF) that turned the joints into a tip, and the time.
-Values carry their evidence (``Vector.ev``, ``Trans.ev``; equality ignores it); ``dpart``
-and ``vtrans`` keep it, ``construct`` and every fit combine their inputs' evidence into an
-:class:`Evidence` of their result with the fit's residuals and predicted errors; a location
-stored from such a value keeps it on the node (``Node.evidence``, a :class:`NodeEvidence`).
+Values carry their evidence (``Vector.ev``, ``Trans.ev``; equality ignores it); every
+operator whose result is a vector or a trans keeps its operands' (an operand without
+evidence enters as a ``literal``), ``construct`` and every fit combine their inputs' evidence
+into an :class:`Evidence` of their result with the fit's residuals and predicted errors; a
+location stored from such a value keeps it on the node (``Node.evidence``, a
+:class:`NodeEvidence`, with the location it explained then: when the node has moved since,
+by anything but a store, the evidence is *stale* (:func:`explains`)).
 
 Everything here is in SI units (metres), so a change of the session's unit changes nothing,
 and :func:`recompute` can rebuild a value from its evidence with another POINTER (``refit``).
@@ -20,8 +23,8 @@ import numpy as np
 
 from . import fits
 
-__all__ = ["Pointing", "Evidence", "NodeEvidence", "Stats", "recompute", "pointings",
-           "to_json", "from_json", "EvidenceError", "Calibration"]
+__all__ = ["Pointing", "Evidence", "NodeEvidence", "Stats", "recompute", "rebuild", "explains",
+           "pointings", "to_json", "from_json", "EvidenceError", "Calibration", "UNARY", "BINARY"]
 
 
 class EvidenceError(Exception):
@@ -58,8 +61,11 @@ class Evidence:
     """How a value was made: ``op`` of ``inputs``.
 
     ops: ``pointer`` (a pointing: ``pointing``), ``literal`` (a value typed in or computed
-    without evidence: ``literal``, metres), ``dpart``, ``vtrans``, ``construct`` (``params``:
-    axes), ``fit`` (``params``: kind, counts, axes, R:'s rotation as 9 numbers)."""
+    without evidence: ``literal``, metres: 3 numbers a vector, 16 a trans, 1 a scalar: a
+    length in metres as the operand of ``+``/``-``, a plain factor of ``*``/``/``), the
+    operators of :data:`UNARY` and :data:`BINARY` (the inputs their operands, S:[1] first),
+    ``construct`` (``params``: axes), ``fit`` (``params``: kind, counts, axes, R:'s rotation
+    as 9 numbers)."""
     op: str
     inputs: tuple = ()
     params: tuple = ()
@@ -68,13 +74,23 @@ class Evidence:
     stats: Stats | None = None
 
 
+UNARY = ("dpart", "vtrans", "neg", "inverse", "rpart")
+BINARY = ("+", "-", "*", "/")     # not cross: its result is a length squared, not a location
+OPS = ("pointer", "literal", "construct", "fit") + UNARY + BINARY
+
+
 @dataclass(frozen=True)
 class NodeEvidence:
     """The evidence of a node's location: how it was stored (``abs``: ``|node←``, ``rel``:
-    ``@node←``) and the value's evidence."""
+    ``@node←``) and the value's evidence; ``loc`` the location it explained when stored (or
+    refitted), SI, 16 numbers row by row (absolute for ``abs``, XF for ``rel``; None in files
+    written before it was kept: taken as current); ``refit`` when ``refit`` last recomputed it
+    (the stats in ``ev`` are then that refit's)."""
     mode: str
     ev: Evidence
     time: str = ""
+    loc: tuple | None = None
+    refit: str = ""
 
 
 @dataclass(frozen=True)
@@ -104,31 +120,89 @@ def pointings(ev: Evidence) -> list[Pointing]:
 
 def recompute(ev: Evidence, pointing_pose):
     """The value the evidence gives when each pointing's tip is ``pointing_pose(p)`` (a 4x4,
-    metres): a 3-vector or a 4x4 matrix, in metres."""
+    metres): a 3-vector, a 4x4 matrix (metres) or a float."""
+    return rebuild(ev, pointing_pose)[0]
+
+
+def rebuild(ev: Evidence, pointing_pose):
+    """(value, evidence): :func:`recompute`'s value, and the same evidence with every fit's
+    residuals and predicted errors (``stats``) recomputed from the new points."""
     op = ev.op
     if op == "pointer":
-        return np.asarray(pointing_pose(ev.pointing), float)
+        return np.asarray(pointing_pose(ev.pointing), float), ev
     if op == "literal":
         a = np.array(ev.literal, float)
-        return a if a.size == 3 else a.reshape(4, 4)
-    vals = [recompute(e, pointing_pose) for e in ev.inputs]
-    if op == "dpart":
-        return vals[0][:3, 3].copy()
-    if op == "vtrans":
-        M = np.eye(4)
-        M[:3, 3] = vals[0]
-        return M
+        return (float(a[0]) if a.size == 1 else a if a.size == 3 else a.reshape(4, 4)), ev
+    built = [rebuild(e, pointing_pose) for e in ev.inputs]
+    vals = [b[0] for b in built]
+    new_ev = Evidence(op, tuple(b[1] for b in built), ev.params, ev.pointing, ev.literal, ev.stats)
+    if op in UNARY:
+        return _unary(op, vals[0]), new_ev
+    if op in BINARY:
+        return _binary(op, vals[0], vals[1]), new_ev
     if op == "construct":
         f = fits.construct(np.array(vals), ev.params[0])
+        stats = ev.stats
     elif op == "fit":
         kind, counts, axes, ref = ev.params
         f = fits.fit(kind, np.array(vals), Rref=np.array(ref).reshape(3, 3),
-                     counts=counts if kind == "frame" else None, axes=axes, predict=False)
+                     counts=counts if kind == "frame" else None, axes=axes)
+        stats = Stats(len(vals), f.rms, f.max, f.dof, f.origin_err, f.axes_err_deg, f.radius)
     else:
         raise EvidenceError(f"unknown evidence {op!r}")
     M = np.eye(4)
     M[:3, :3], M[:3, 3] = f.R, f.p
+    return M, Evidence(op, new_ev.inputs, ev.params, None, None, stats)
+
+
+def _kind(x) -> str:
+    return "scalar" if isinstance(x, float) else "vector" if x.shape == (3,) else "trans"
+
+
+def _unary(op, a):
+    if op == "dpart":
+        return a[:3, 3].copy()
+    if op == "vtrans":
+        M = np.eye(4)
+        M[:3, 3] = a
+        return M
+    if op == "neg":
+        return -a
+    if op == "inverse":
+        M = np.eye(4)
+        M[:3, :3] = a[:3, :3].T
+        M[:3, 3] = -a[:3, :3].T @ a[:3, 3]
+        return M
+    M = np.eye(4)                # rpart
+    M[:3, :3] = a[:3, :3]
     return M
+
+
+def _binary(op, a, b):
+    """The operators of pointing.lang.values on SI values (the combinations that give a
+    vector or a trans: the only ones evidence is kept for)."""
+    ka, kb = _kind(a), _kind(b)
+    if ka == "trans":
+        return a @ b if kb == "trans" else a[:3, :3] @ b + a[:3, 3]
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    return a / b
+
+
+def explains(ne: NodeEvidence, loc: np.ndarray, tol: float = 1e-9) -> bool:
+    """Whether the node's location now (``loc``, 4x4 SI: absolute for ``abs``, XF for ``rel``)
+    is still the one its evidence explained when it was stored (within ``tol`` metres and
+    radians); evidence read from a file that did not keep it is taken to."""
+    if ne.loc is None:
+        return True
+    was = np.array(ne.loc, float).reshape(4, 4)
+    if float(np.max(np.abs(was[:3, 3] - loc[:3, 3]))) > tol * max(1.0, float(np.max(np.abs(loc[:3, 3])))):
+        return False
+    return float(np.max(np.abs(was[:3, :3] - loc[:3, :3]))) <= tol
 
 
 # -- JSON -------------------------------------------------------------------------------------
@@ -178,7 +252,7 @@ def from_json(d, depth: int = 0) -> Evidence:
     if not isinstance(d, dict):
         raise EvidenceError("evidence must be an object")
     op = d.get("op")
-    if op not in ("pointer", "literal", "dpart", "vtrans", "construct", "fit"):
+    if op not in OPS:
         raise EvidenceError(f"evidence op {op!r} is not known")
     raw_inputs = d.get("inputs", [])
     if not isinstance(raw_inputs, list):
@@ -198,8 +272,10 @@ def from_json(d, depth: int = 0) -> Evidence:
         if sum(counts) != len(inputs):
             raise EvidenceError("fit evidence: the counts do not match the inputs")
         params = (raw[0], counts, raw[2], _nums(raw[3], 9, "R:"))
-    elif op in ("dpart", "vtrans") and len(inputs) != 1:
+    elif op in UNARY and len(inputs) != 1:
         raise EvidenceError(f"{op} evidence needs one input")
+    elif op in BINARY and len(inputs) != 2:
+        raise EvidenceError(f"{op} evidence needs two inputs")
     pointing = None
     if op == "pointer":
         p = d.get("pointing")
@@ -210,8 +286,8 @@ def from_json(d, depth: int = 0) -> Evidence:
     literal = None
     if op == "literal":
         lit = d.get("literal")
-        if not isinstance(lit, list) or len(lit) not in (3, 16):
-            raise EvidenceError("literal evidence needs 3 or 16 numbers")
+        if not isinstance(lit, list) or len(lit) not in (1, 3, 16):
+            raise EvidenceError("literal evidence needs 1, 3 or 16 numbers")
         literal = _nums(lit, len(lit), "literal")
     stats = None
     if d.get("stats") is not None:
@@ -225,7 +301,12 @@ def from_json(d, depth: int = 0) -> Evidence:
 
 
 def node_to_json(ne: NodeEvidence) -> dict:
-    return {"mode": ne.mode, "time": ne.time, "value": to_json(ne.ev)}
+    d = {"mode": ne.mode, "time": ne.time, "value": to_json(ne.ev)}
+    if ne.loc is not None:
+        d["loc"] = _floats(ne.loc)
+    if ne.refit:
+        d["refit"] = ne.refit
+    return d
 
 
 def node_from_json(d) -> NodeEvidence:
@@ -234,7 +315,11 @@ def node_from_json(d) -> NodeEvidence:
     t = d.get("time", "")
     if not isinstance(t, str):
         raise EvidenceError("node evidence time must be text")
-    return NodeEvidence(d["mode"], from_json(d.get("value")), t)
+    refit = d.get("refit", "")
+    if not isinstance(refit, str):
+        raise EvidenceError("node evidence refit time must be text")
+    loc = None if d.get("loc") is None else _nums(d["loc"], 16, "loc")
+    return NodeEvidence(d["mode"], from_json(d.get("value")), t, loc, refit)
 
 
 def calibration_to_json(c: Calibration) -> dict:

@@ -18,8 +18,8 @@ import numpy as np
 from pointing.lang import ast as A
 from pointing.lang import fits
 from pointing.lang.errors import PtrRuntimeError, PtrTypeError
-from pointing.lang.evidence import (Calibration, Evidence, NodeEvidence, Pointing, Stats,
-                                    pointings, recompute)
+from pointing.lang.evidence import (BINARY, UNARY, Calibration, Evidence, NodeEvidence,
+                                    Pointing, Stats, explains, pointings, rebuild)
 from pointing.lang.tree import INDEPENDENT, SYSTEM
 from pointing.lang.values import Trans, Vector, construct as memo_construct, distance, type_name
 
@@ -57,17 +57,84 @@ def with_pointing(session, t: Trans) -> Trans:
 
 
 def keep_evidence(op: str, arg, result):
-    """``dpart`` and ``vtrans`` keep their operand's evidence."""
+    """A unary operator whose result is a vector or a trans (``dpart``, ``vtrans``, ``neg``,
+    ``inverse``, ``rpart``) keeps its operand's evidence; a scalar (``magn``, ``xpart`` …)
+    has none."""
     ev = getattr(arg, "ev", None)
-    if ev is not None and op in ("dpart", "vtrans"):
+    if ev is not None and op in UNARY and isinstance(result, (Vector, Trans)):
         return result.with_ev(Evidence(op, (ev,)))
     return result
 
 
-def _input_ev(session, v) -> Evidence:
-    if v.ev is not None:
+def keep_binary(session, op: str, a, b, result):
+    """A binary operator whose result is a vector or a trans keeps its operands' evidence
+    (an operand without it enters as a literal), so ``fitted * t 0 0 0 0 0 -0.5`` or the
+    midpoint ``(p + q) / 2`` of two records is still explained by the pointings."""
+    if (getattr(a, "ev", None) is None and getattr(b, "ev", None) is None) \
+            or op not in BINARY or not isinstance(result, (Vector, Trans)) \
+            or (op == "/" and isinstance(b, Vector)):     # 2 / v is per length: no location
+        return result
+    length = op in ("+", "-")      # a scalar added to a vector is a length; else a factor
+    return result.with_ev(Evidence(op, (_input_ev(session, a, length),
+                                        _input_ev(session, b, length))))
+
+
+def _input_ev(session, v, length: bool = True) -> Evidence:
+    if getattr(v, "ev", None) is not None:
         return v.ev
-    return Evidence("literal", literal=tuple(float(x) for x in v.v * session.metres))
+    if isinstance(v, Vector):
+        return Evidence("literal", literal=tuple(float(x) for x in v.v * session.metres))
+    if isinstance(v, Trans):
+        return Evidence("literal", literal=tuple(float(x) for x in session._to_matrix(v).ravel()))
+    return Evidence("literal", literal=(float(v.value) * (session.metres if length else 1.0),))
+
+
+def _literal_trans(session, t: Trans) -> Evidence:
+    return Evidence("literal", literal=tuple(float(x) for x in session._to_matrix(t).ravel()))
+
+
+def explained_loc(session, node, mode: str) -> np.ndarray:
+    """The location (SI 4x4) a node's evidence of this mode explains: absolute or XF."""
+    return session._to_matrix(session.world.abs_loc(node) if mode == "abs" else node.xf)
+
+
+def current(session, node) -> NodeEvidence | None:
+    """The node's evidence if it still explains the node's location, else None (stale: the
+    node moved since by something other than a store: a rigid subpart's absolute store, an
+    affixment, a motion of the arm carrying it, a store into its father …)."""
+    ne = node.evidence
+    if not isinstance(ne, NodeEvidence):
+        return None
+    return ne if explains(ne, explained_loc(session, node, ne.mode)) else None
+
+
+def node_value(session, node, t: Trans, absolute: bool) -> Trans:
+    """``|node`` (``absolute``) or ``@node`` as a value carries the node's evidence, when that
+    evidence still explains the location: ``|bore`` stored into another node is explained by
+    the same pointings.  Where the evidence explains the other of the two (a node stored
+    absolute fetched with ``@``, or the reverse), the father's location now enters as a
+    literal."""
+    ne = current(session, node)
+    if ne is None:
+        return t
+    ev = ne.ev
+    if (ne.mode == "abs") != absolute and node.how != INDEPENDENT and node.dad is not None:
+        dad = _literal_trans(session, session.world.abs_loc(node.dad))
+        ev = Evidence("*", (dad, ev)) if absolute else \
+            Evidence("*", (Evidence("inverse", (dad,)), ev))
+    return t.with_ev(ev)
+
+
+def stale_note(session, nodes) -> str:
+    """What a store says of the rigid fathers it moved whose evidence no longer holds."""
+    stale = [n.pname for n in nodes if isinstance(n.evidence, NodeEvidence)
+             and current(session, n) is None]
+    if not stale:
+        return ""
+    return (f"note: {', '.join(stale)} moved, so {'its' if len(stale) == 1 else 'their'} "
+            f"evidence no longer explains {'its' if len(stale) == 1 else 'their'} location: "
+            f"show marks it stale and refit leaves {'it' if len(stale) == 1 else 'them'} where "
+            f"{'it is' if len(stale) == 1 else 'they are'}")
 
 
 def _stats(session, f: fits.FitResult, n: int) -> Stats:
@@ -162,7 +229,11 @@ def after_store(session, node, v, mode: str) -> None:
         if node.evidence is not None:
             session.world.set_evidence(node, None)
         return
-    session.world.set_evidence(node, NodeEvidence(mode, ev, now()))
+    if node.how == INDEPENDENT or node.dad is None:
+        mode = "abs"     # an independent node's XF is its absolute location: so it stays
+        # explained when it is affixed later (affixing keeps the absolute location)
+    loc = tuple(float(x) for x in explained_loc(session, node, mode).ravel())
+    session.world.set_evidence(node, NodeEvidence(mode, ev, now(), loc))
 
 
 # -- show -------------------------------------------------------------------------------------
@@ -189,11 +260,38 @@ def _describe(ev: Evidence) -> str:
         return f"fit {kind} of {sum(counts)} points{extra}"
     if ev.op == "construct":
         return "construct" + ("" if ev.params[0] == "zx" else f" {ev.params[0]}") + " of 3 points"
-    if ev.op in ("dpart", "vtrans"):
-        return f"{ev.op} of " + _describe(ev.inputs[0])
+    if ev.op in UNARY or ev.op in BINARY:
+        sources, ops, pointed = [], [], [0]
+
+        def walk(e):
+            if e.op in UNARY or e.op in BINARY:
+                for i in e.inputs:
+                    walk(i)
+                if e.op not in ops:
+                    ops.append(e.op)
+            elif e.op == "pointer":
+                pointed[0] += 1
+            elif e.op != "literal":
+                sources.append(_describe(e))
+        walk(ev)
+        if pointed[0]:
+            sources.append("a pointing" if pointed[0] == 1 else f"{pointed[0]} pointings")
+        seen = [x for i, x in enumerate(sources) if x not in sources[:i]]
+        return f"{' and '.join(seen) or 'a value'}, through {' '.join(ops)}"
     if ev.op == "pointer":
         return "a pointing"
     return "a value"
+
+
+def _main_stats(ev: Evidence):
+    """The fit or construct nearest the top of the evidence, and its stats."""
+    work = [ev]
+    while work:
+        e = work.pop(0)
+        if e.op in ("fit", "construct"):
+            return e
+        work.extend(e.inputs)
+    return None
 
 
 def evidence_lines(session, node) -> list[str]:
@@ -209,15 +307,31 @@ def evidence_lines(session, node) -> list[str]:
         return []
     ev = ne.ev
     how = "absolute" if ne.mode == "abs" else "relative (XF)"
-    lines = [f"  evidence: {_describe(ev)}, stored {how} at {ne.time}"]
-    st = ev.stats
+    lines = [f"  evidence: {_describe(ev)}, stored {how} at {ne.time}"
+             + (f", refitted at {ne.refit}" if ne.refit else "")]
+    if current(session, node) is None:
+        d, ang = _moved(session, ne, node)
+        lines.append(f"    stale: {node.pname} has moved {_g(d)} {u}, {_g(ang)}° since (moved "
+                     f"with a subpart stored absolute, re-affixed, carried, or moved with its "
+                     f"father): this evidence no longer explains its location, and refit "
+                     f"leaves it")
+    main = _main_stats(ev)
+    st = main.stats if main is not None else None
     if st is not None:
-        lines.append("    " + report(session, _describe(ev).split(" of ")[0], st, st.n)
-                     .split(": ", 1)[1])
+        text = report(session, _describe(main).split(" of ")[0], st, st.n).split(": ", 1)[1]
+        lines.append("    " + (text if main is ev else
+                               f"(of the {_describe(main).split(' of ')[0]} it was computed "
+                               f"from) {text}"))
     for i, p in enumerate(pointings(ev), 1):
         lines.append(f"    pointing {i} at {p.time}: joints {_joints_text(session, p.q)}; "
                      f"POINTER {_pointer_text(session, p)}")
     return lines
+
+
+def _moved(session, ne: NodeEvidence, node):
+    was = session._to_trans(np.array(ne.loc, float).reshape(4, 4))
+    now_ = session._to_trans(explained_loc(session, node, ne.mode))
+    return distance(was, now_)
 
 
 # -- calibrate ----------------------------------------------------------------------------------
@@ -295,6 +409,19 @@ def load_calibration(self, cal, path) -> None:
 
 
 # -- refit --------------------------------------------------------------------------------------
+def _stats_text(session, st: Stats | None) -> str:
+    """A fit's residuals and predicted error, short, in the session's units."""
+    if st is None or st.dof == 0:
+        return "no redundancy"
+    m = session.metres
+    text = f"rms {_g(st.rms / m)}, max {_g(st.max / m)}"
+    if st.origin_err is not None:
+        text += f", predicted origin {_g(st.origin_err / m)}"
+        if st.axes_err_deg is not None:
+            text += f", axes {_g(st.axes_err_deg)}°"
+    return text
+
+
 def x_refit(self, st: A.Refit) -> None:
     root = self.node(st.spec) if st.spec is not None else self.cursor("N")
     w = self.world
@@ -304,6 +431,9 @@ def x_refit(self, st: A.Refit) -> None:
         self.out(f"refit {w.path(root)}: no node here has evidence (locations stored from "
                  "record, construct or a fit)")
         return
+    # stale evidence (the node moved since it was stored) no longer explains the location:
+    # judged before anything moves, since a refitted father moves his sons
+    stale = {n.id for n in with_ev if current(self, n) is None}
     arm = self.arm
     pointer = _pointer_m(self)
     dof = len(np.asarray(arm.q))
@@ -315,28 +445,48 @@ def x_refit(self, st: A.Refit) -> None:
         return np.asarray(arm.arm_pose(np.array(p.q)), float) @ pointer
 
     before = {n.id: w.abs_loc(n) for n in nodes}
+    stats: dict = {}
+    when = now()
     for node in with_ev:          # pre-order: a father before his sons
+        if node.id in stale:
+            continue
         ne = node.evidence
         try:
-            M = recompute(ne.ev, pose)
+            M, ev = rebuild(ne.ev, pose)
         except fits.FitError as e:
             raise PtrRuntimeError(f"refit: {node.pname}: {e}") from None
-        if M.shape != (4, 4):
+        if not isinstance(M, np.ndarray) or M.shape != (4, 4):
             continue
         value = self._to_trans(M)
         if ne.mode == "rel" or node.how == INDEPENDENT or node.dad is None:
             w.force_xf(node, value)
         else:
             w.force_xf(node, w.abs_loc(node.dad).inverse() * value)
-    lines = [f"refit {w.path(root)}: {len(with_ev)} node{'s' if len(with_ev) != 1 else ''} "
+        loc = tuple(float(x) for x in explained_loc(self, node, ne.mode).ravel())
+        w.set_evidence(node, NodeEvidence(ne.mode, ev, ne.time, loc, when))
+        old, new = _main_stats(ne.ev), _main_stats(ev)
+        if new is not None and new.stats is not None and new.stats.dof > 0:
+            stats[node.id] = (old.stats, new.stats)
+    done = len(with_ev) - len(stale)
+    lines = [f"refit {w.path(root)}: {done} node{'s' if done != 1 else ''} "
              f"from evidence, with POINTER at {self.node_pointer.xf.typeout(digits=4)}"]
     width = max(len(n.pname) for n in nodes)
     for n in nodes:
         d, ang = distance(before[n.id], w.abs_loc(n))
         d, ang = (d if d > 1e-9 else 0.0), (ang if ang > 1e-7 else 0.0)  # below the rounding
         has = n in with_ev
-        if has or d > 1e-9 or ang > 1e-7:
+        if n.id in stale:
+            lines.append(f"  {n.pname.ljust(width)}  stale evidence (it has moved since it was "
+                         f"stored): left where it is"
+                         + (f"; moved {_g(d)} {self.units}, {_g(ang)}° with its father"
+                            if d > 1e-9 or ang > 1e-7 else ""))
+        elif has or d > 1e-9 or ang > 1e-7:
             why = "" if has else "  (moved with its father)"
-            lines.append(f"  {n.pname.ljust(width)}  moved {_g(d)} {self.units}, {_g(ang)}°{why}")
+            line = f"  {n.pname.ljust(width)}  moved {_g(d)} {self.units}, {_g(ang)}°{why}"
+            if n.id in stats:
+                was, now_ = stats[n.id]
+                line += (f"; residuals and predicted error ({self.units}) now "
+                         f"{_stats_text(self, now_)} (were {_stats_text(self, was)})")
+            lines.append(line)
     self.out("\n".join(lines))
     self.dirty = True

@@ -412,7 +412,8 @@ class Session:
         if isinstance(src, A.Name):
             return self.abs_value(self.node(src))
         if isinstance(src, A.RelLoc):
-            return self.node(src.spec).xf
+            node = self.node(src.spec)
+            return node.xf if node.evidence is None else ACC.node_value(self, node, node.xf, False)
         if isinstance(src, A.AbsLoc):
             return self.abs_value(self.node(src.spec))
         raise PtrRuntimeError(f"${src.name} is a macro parameter, outside a macro", src.pos)
@@ -421,6 +422,8 @@ class Session:
         """A node's absolute location as a value; POINTER's carries its pointing (the joints,
         the POINTER model, the time: the evidence of a ``record``)."""
         t = self.world.abs_loc(node)
+        if node.evidence is not None and node is not self.node_pointer:
+            return ACC.node_value(self, node, t, True)   # a taught node's evidence (extension)
         if node is self.node_pointer and self.has_arm:
             t = ACC.with_pointing(self, t)
         return t
@@ -520,7 +523,7 @@ class Session:
         elif op in A.BINARY_OPS:
             self._need(reg, 2, op)
             s = self.stacks[reg]
-            result = binary(op, s[-2], s[-1])
+            result = ACC.keep_binary(self, op, s[-2], s[-1], binary(op, s[-2], s[-1]))
             self.pop(reg)
             self.pop(reg)
         else:
@@ -549,6 +552,9 @@ class Session:
                 via = (" through " + ", ".join(n.pname for n in between)) if between else ""
                 self.out(f"note: {top.pname} moved with {node.pname}, which is rigidly "
                          f"affixed to it{via}")
+                note = ACC.stale_note(self, moved)
+                if note:
+                    self.out(note)
         ACC.after_store(self, node, v, "rel" if isinstance(dest, A.RelLoc) else "abs")
         self.dirty = True
 

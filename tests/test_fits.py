@@ -159,6 +159,29 @@ def test_circle_meets_the_cramer_rao_bound():
     assert abs(po / pos - 1) < 0.12 and abs(pa / ang - 1) < 0.12, (po, pos, pa, ang)
 
 
+def test_circle_bound_of_the_points_themselves():
+    """circle_crb_of takes the points' angles in the model's own basis (the bench's rim is
+    tilted and offset out of the bore) and refuses points that are not on the circle."""
+    phis = np.arange(8) * np.pi / 4 + 0.2
+    c, r, sigma = np.array([20.0, 40.0, 0.5]), 1.0, 0.03
+    R = _rot(np.random.default_rng(8))
+    P0 = _circle(c, R, r, phis)
+    assert np.allclose(T.circle_crb_of(P0, c, R[:, 2], sigma),
+                       T.circle_crb(c, R[:, 2], r, np.arctan2((P0 - c) @ T._basis(R[:, 2])[1],
+                                                              (P0 - c) @ T._basis(R[:, 2])[0]),
+                                    sigma))
+    assert np.allclose(T.circle_crb_of(_circle(c, np.eye(3), r, phis), c, [0, 0, 1], sigma),
+                       T.circle_crb(c, [0, 0, 1], r, phis, sigma))
+    bad = P0.copy()
+    bad[0] += 0.01 * R[:, 2]
+    with pytest.raises(ValueError, match="plane"):
+        T.circle_crb_of(bad, c, R[:, 2], sigma)
+    bad = P0.copy()
+    bad[0] = c + 1.1 * (P0[0] - c)
+    with pytest.raises(ValueError, match="one circle"):
+        T.circle_crb_of(bad, c, R[:, 2], sigma)
+
+
 def test_circle_centre_is_unbiased_where_kasa_is_not():
     # points on a 90° arc: Kåsa's fit pulls the centre toward the arc; this fit does not
     rng = np.random.default_rng(3)
