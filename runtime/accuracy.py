@@ -409,7 +409,7 @@ def load_calibration(self, cal, path) -> None:
 
 
 # -- refit --------------------------------------------------------------------------------------
-def _stats_text(session, st: Stats | None) -> str:
+def _stats_text(session, st: Stats | None, kind: str = "") -> str:
     """A fit's residuals and predicted error, short, in the session's units."""
     if st is None or st.dof == 0:
         return "no redundancy"
@@ -417,7 +417,7 @@ def _stats_text(session, st: Stats | None) -> str:
     text = f"rms {_g(st.rms / m)}, max {_g(st.max / m)}"
     if st.origin_err is not None:
         text += f", predicted origin {_g(st.origin_err / m)}"
-        if st.axes_err_deg is not None:
+        if st.axes_err_deg is not None and kind != "point":
             text += f", axes {_g(st.axes_err_deg)}°"
     return text
 
@@ -466,7 +466,7 @@ def x_refit(self, st: A.Refit) -> None:
         w.set_evidence(node, NodeEvidence(ne.mode, ev, ne.time, loc, when))
         old, new = _main_stats(ne.ev), _main_stats(ev)
         if new is not None and new.stats is not None and new.stats.dof > 0:
-            stats[node.id] = (old.stats, new.stats)
+            stats[node.id] = (old.stats, new.stats, new.params[0] if new.op == "fit" else "")
     done = len(with_ev) - len(stale)
     lines = [f"refit {w.path(root)}: {done} node{'s' if done != 1 else ''} "
              f"from evidence, with POINTER at {self.node_pointer.xf.typeout(digits=4)}"]
@@ -484,9 +484,9 @@ def x_refit(self, st: A.Refit) -> None:
             why = "" if has else "  (moved with its father)"
             line = f"  {n.pname.ljust(width)}  moved {_g(d)} {self.units}, {_g(ang)}°{why}"
             if n.id in stats:
-                was, now_ = stats[n.id]
+                was, now_, kind = stats[n.id]
                 line += (f"; residuals and predicted error ({self.units}) now "
-                         f"{_stats_text(self, now_)} (were {_stats_text(self, was)})")
+                         f"{_stats_text(self, now_, kind)} (were {_stats_text(self, was, kind)})")
             lines.append(line)
     self.out("\n".join(lines))
     self.dirty = True
