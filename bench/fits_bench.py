@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from . import fit_theory as T
-from .common import Figure, clock
+from .common import Figure, clock, cpu
 
 NOISES = (0.01, 0.03, 0.1)          # inches, one standard deviation
 RIM_RADIUS = 1.0                    # inches
@@ -112,7 +112,7 @@ def fits_group(quick: bool, log) -> list[Figure]:
         for name, text, p_true, R_true, (b_pos, b_ang) in cases:
             prog = parse(text).statements
             pos, ang, pred_p, pred_a = [], [], [], []
-            t0 = clock()
+            t0, c0 = clock(), cpu()
             for _ in range(trials):
                 for st in prog:
                     s.run(st)
@@ -122,12 +122,12 @@ def fits_group(quick: bool, log) -> list[Figure]:
                 ang.append(_angle(R_true, got.R) ** 2)
                 pred_p.append(f.origin_err ** 2)
                 pred_a.append(f.axes_err_deg ** 2)
-            dt = clock() - t0
+            dt, dc = clock() - t0, cpu() - c0
             rms = [math.sqrt(float(np.mean(x))) for x in (pos, ang, pred_p, pred_a)]
-            log(f"  σ {sigma:g} in, {name}: {trials} trials in {dt:.0f} s; origin rms "
+            log(f"  σ {sigma:g} in, {name}: {trials} trials in {dt:.0f} s (CPU {dc:.0f} s); origin rms "
                 f"{rms[0]:.4g} in (CRB {b_pos:.4g}, predicted {rms[2]:.4g}); axes rms "
                 f"{rms[1]:.4g}° (CRB {b_ang:.4g}, predicted {rms[3]:.4g})")
-            x = {"trials": trials, "seconds": dt}
+            x = {"trials": trials, "seconds": dt, "cpu_seconds": dc}
             figs += [
                 Figure("fits", f"σ {sigma:g} in: {name}, origin rms error (in)", rms[0], "in",
                        _band(0.10, b_pos), fmt="{:.4g}", shown_target=f"CRB {b_pos:.4g} ±10%",
@@ -162,7 +162,7 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
                        for d in _directions(n)) + f"calibrate {n}"
         prog = parse(text).statements
         errs, theory, means, maxes, loos = [], [], [], [], []
-        t0 = clock()
+        t0, c0 = clock(), cpu()
         for _ in range(trials):
             for st in prog:
                 s.run(st)
@@ -172,12 +172,12 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
             means.append(float(r.residuals.mean()) * 1000)   # mm
             maxes.append(float(r.residuals.max()) * 1000)
             loos.append(r.loo_rms / s.metres)
-        dt = clock() - t0
+        dt, dc = clock() - t0, cpu() - c0
         err, th = math.sqrt(np.mean(errs)), math.sqrt(np.mean(theory))
-        log(f"  σ {sigma:g} in, calibrate {n}: {trials} trials in {dt:.0f} s; tip rms error "
+        log(f"  σ {sigma:g} in, calibrate {n}: {trials} trials in {dt:.0f} s (CPU {dc:.0f} s); tip rms error "
             f"{err:.4g} in (theory {th:.4g}); residual mean {np.mean(means):.3g} mm, max "
             f"{np.mean(maxes):.3g} mm (ABB 0.27, 0.79 mm)")
-        x = {"trials": trials, "seconds": dt}
+        x = {"trials": trials, "seconds": dt, "cpu_seconds": dc}
         figs += [
             Figure("fits", f"σ {sigma:g} in: calibrate {n}, tip rms error (in)", err, "in",
                    _band(0.10, th), fmt="{:.4g}", shown_target=f"theory {th:.4g} ±10%", extra=x),
