@@ -267,39 +267,39 @@ class _Fast:
         if self.peeked:
             return self.kind
         text, match = self.text, _TOKEN.match
+        i = self.i
         while True:
-            m = match(text, self.i)
+            m = match(text, i)
             if m is None:
                 raise _Bail
             kind = m.lastgroup
-            start = m.start(kind)
-            self.tl, self.tc = self.line, start - self.ls + 1
-            self.i = m.end()
+            start, i = m.span(kind)   # the token is the end of the match
             if kind == "COMMENT":
-                val = m.group(kind)
-                self.comments.append(_Comment(val, _Pos(self.src, self.tl, self.tc)))
+                val = text[start:i]
+                self.comments.append(_Comment(val, _Pos(self.src, self.line, start - self.ls + 1)))
                 n = val.count("\n")
                 if n:
                     self.line += n
                     self.ls = start + val.rindex("\n") + 1
                 continue
+            self.tl, self.tc, self.i = self.line, start - self.ls + 1, i
             if kind == "NL":
                 self.line += 1
-                self.ls = self.i
-            val = m.group(kind)
+                self.ls = i
+            val = text[start:i]
             if kind == "NAME" and val.lower() in self.unknown:
                 raise _Bail
             self.kind, self.val, self.peeked = kind, val, True
             return kind
 
     def take(self) -> tuple[str, str, Pos]:
-        kind = self.peek()
+        kind = self.kind if self.peeked else self.peek()
         self.peeked = False
         return kind, self.val, _Pos(self.src, self.tl, self.tc)
 
     def skip(self) -> str:
         """Take the next token, whose kind alone matters (no position is made)."""
-        kind = self.peek()
+        kind = self.kind if self.peeked else self.peek()
         self.peeked = False
         return kind
 

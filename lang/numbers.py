@@ -7,7 +7,7 @@ _INF = float("inf")
 def fmt_number(x: float, digits: int | None = None) -> str:
     """Shortest decimal text that reads back to ``x`` (``digits``: round first)."""
     x = float(x)
-    if x != x or x in (_INF, -_INF):  # never raises: a value that overflowed still prints
+    if x - x != 0.0:  # inf or nan; never raises: a value that overflowed still prints
         return "nan" if x != x else ("inf" if x > 0 else "-inf")
     if digits is not None:
         if 0 <= digits <= 12 and 1e-4 <= abs(x) < 10.0 ** (15 - digits):

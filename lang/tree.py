@@ -150,13 +150,25 @@ class World:
 
     # -- links ----------------------------------------------------------------
     def _link_youngest(self, node: Node, dad: Node) -> None:
+        # the hot path of add and affix: _set's records written inline, in the same order
         old = dad.son
-        self._set(node, "dad", dad)
-        self._set(node, "ebro", old)
-        self._set(node, "ybro", None)
+        log = self.log
+        if log is not None:
+            log.append(("set", node, "dad", node.dad))
+        node.dad = dad
+        if log is not None:
+            log.append(("set", node, "ebro", node.ebro))
+        node.ebro = old
+        if log is not None:
+            log.append(("set", node, "ybro", node.ybro))
+        node.ybro = None
         if old is not None:
-            self._set(old, "ybro", node)
-        self._set(dad, "son", node)
+            if log is not None:
+                log.append(("set", old, "ybro", old.ybro))
+            old.ybro = node
+        if log is not None:
+            log.append(("set", dad, "son", dad.son))
+        dad.son = node
 
     def _link_after(self, node: Node, dad: Node, ebro: Node) -> None:
         """Link ``node`` as the younger brother of ``ebro`` (a son of ``dad``)."""

@@ -259,14 +259,20 @@ class Session:
             # only macro calls, definitions and use expand; any other statement is its own
             # expansion (what Expander.expand returns for it)
             prims = self.expander.expand(stmt, base_dir) if type(stmt) in _EXPANDS else (stmt,)
+            cls = type(self)
             for prim in prims:
                 try:
-                    self._exec(prim)
+                    fn = _METHOD.get((cls, type(prim)))
+                    if fn is None:
+                        self._exec(prim)
+                    else:
+                        fn(self, prim)   # what _exec does, without the call
                 except PtrError as e:
                     raise e.at(prim.pos, prim.via)
                 except ValueError_ as e:
                     raise PtrTypeError(str(e), prim.pos, via=prim.via) from None
-            self.sync_arm()
+            if self.has_arm:
+                self.sync_arm()
         except BaseException:
             self.world.rollback()
             self._restore(snap)
@@ -278,7 +284,8 @@ class Session:
             raise
         else:
             self.world.commit()
-            self.redraw_view()
+            if self.tree_view is not None:
+                self.redraw_view()
         finally:
             self._in_statement, self._rng_saved = False, None
 
