@@ -57,16 +57,29 @@ def _run(quick: bool, log, work: Path) -> list[Figure]:
         t = median(r["seconds"] for r in res)
         c = median(r["cpu_seconds"] for r in res)
         rss = max(r["maxrss_kb"] for r in res)
+        g2 = max(r["gc_collections"][2] for r in res)
+        gcs = median(r["gc_seconds"] for r in res)
         rates.append(n / t)
         log(f"  ptr run --no-arm, {lines:,} lines, {n:,} statements: median {t:.3f} s "
             f"({n / t:,.0f} stmt/s; CPU time {c:.3f} s, {n / c:,.0f} stmt/s; "
-            f"peak memory {rss / 1024:.0f} MB)")
+            f"peak memory {rss / 1024:.0f} MB; collector {gcs:.3f} s, "
+            f"{g2} full collection{'s' if g2 != 1 else ''} at most)")
         figs.append(Figure("run", f"ptr run --no-arm, {n:,} statements (stmts/s)", n / t,
                            "stmt/s", (">=", TARGET),
                            extra={"lines": lines, "statements": n, "runs": res}))
+        # The same runs by their CPU time: what the command costs, whatever else the machine
+        # is doing (on a quiet machine the two agree); information beside the figure above.
+        figs.append(Figure("run", f"  the same, by CPU time (stmts/s)", n / c, "stmt/s", None,
+                           shown_target="(CPU time of the same runs)"))
     figs.append(Figure("run", f"flatness: {plan[-1][0]:,} vs {plan[0][0]:,} lines (ratio)",
                        rates[-1] / rates[0], "", (">=", FLAT), fmt="{:.2f}",
                        shown_target=f">= {FLAT:.2f} (flat)"))
+    if len(plan) > 2:
+        # Per statement, without the fixed costs that the smallest script spreads thinly:
+        # the largest script against the one ten times smaller.
+        figs.append(Figure("run", f"flatness: {plan[-1][0]:,} vs {plan[-2][0]:,} lines (ratio)",
+                           rates[-1] / rates[-2], "", (">=", FLAT), fmt="{:.2f}",
+                           shown_target=f">= {FLAT:.2f} (flat)"))
     if not quick:
         # For reference: the same generator with the arm (pointing, touching, moving: IK
         # and collision checks), whose rate is set by the arm, not by the language.

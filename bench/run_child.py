@@ -1,10 +1,13 @@
 """``python -m bench.run_child FILE [--no-arm]``: time one whole ``ptr run`` in this process.
 
-Prints one JSON line: seconds (wall), cpu_seconds, status, maxrss_kb and the tail of stderr.
-The command's imports are done before the clock starts (the ``startup`` group times those).
+Prints one JSON line: seconds (wall), cpu_seconds, status, maxrss_kb, the garbage collector's
+work during the run (gc_collections: how many collections of each generation; gc_seconds:
+the CPU time they took) and the tail of stderr.  The command's imports are done before
+the clock starts (the ``startup`` group times those).
 """
 from __future__ import annotations
 
+import gc
 import io
 import json
 import os
@@ -25,14 +28,25 @@ def main() -> None:
     devnull = open(os.devnull, "w", encoding="utf-8")
     tail = io.StringIO()
     sys.stdout, sys.stderr = devnull, tail
+    collections, gc_time, started = [0, 0, 0], [0.0], [0.0]
+
+    def on_gc(phase, info):
+        if phase == "start":
+            started[0] = time.process_time()
+        else:
+            gc_time[0] += time.process_time() - started[0]
+            collections[info["generation"]] += 1
+    gc.callbacks.append(on_gc)
     try:
         c, t = time.process_time(), time.perf_counter()
         status = cli.main(["run", path, *rest])
         t, c = time.perf_counter() - t, time.process_time() - c
     finally:
         sys.stdout, sys.stderr = out, err
+        gc.callbacks.remove(on_gc)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(json.dumps({"seconds": t, "cpu_seconds": c, "status": status, "maxrss_kb": rss,
+                      "gc_collections": collections, "gc_seconds": gc_time[0],
                       "stderr": tail.getvalue()[-3000:]}))
 
 

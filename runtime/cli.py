@@ -380,11 +380,15 @@ def _cmd_run(args) -> int:
         return 2
     base = Path.cwd() if args.file == "-" else Path(args.file).resolve().parent
     from pointing.lang.parser import parse
+    import gc
     try:
         program = parse(text, name)
     except PtrError as e:
         print(e.render(), file=sys.stderr)
         return 1
+    # The program lives to the end of the run: no collection need walk it (the parser made it
+    # with the collector off, so the first collection after it would walk every node).
+    gc.freeze()
     checked = not (args.no_check or args.keep_going)
     if checked:
         # Find the mistakes that any run would meet before the arm moves at all.
@@ -397,8 +401,7 @@ def _cmd_run(args) -> int:
             print(f"{name}: {len(errs)} error{'s' if len(errs) != 1 else ''} found by the check; "
                   "nothing was run (--no-check runs it anyway)", file=sys.stderr)
             return 1
-    import gc
-    gc.freeze()  # the program lives to the end of the run: no collection need walk it again
+    gc.freeze()  # and what the check made
     from pointing.runtime.session import Session
 
     def out(text: str) -> None:
