@@ -96,6 +96,15 @@ _TOKEN = re.compile(r"""[ \t\f\r]*(?:
 |(?P<STRING>"[^"\n]*")
 |(?P<END>\Z)
 )""", re.VERBOSE)
+# Three or six numbers in a row (a vector's or a trans's literal), read in one match: each is
+# the NUMBER token the master expression reads there (no alternative before NUMBER can start
+# with a digit, a sign or a point), and an atomic group never gives back what it took, so the
+# match splits the text into the same tokens (Python 3.11's atomic groups; without them, off).
+_NUM = r"[ \t\f\r]*(?>([+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?))"
+try:
+    _NUMS3, _NUMS6 = re.compile(_NUM * 3), re.compile(_NUM * 6)
+except re.error:  # pragma: no cover - Python 3.10
+    _NUMS3 = _NUMS6 = None
 _PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
 _NUMBERISH = re.compile(r"[0-9.]")
 
@@ -656,7 +665,29 @@ class _Fast:
         raise _Bail
 
     def vector(self, pos: Pos) -> A.VectorLit:
+        nums = self.numbers(_NUMS3)
+        if nums is not None:
+            return A.VectorLit(*nums, pos=pos)
         return A.VectorLit(self.atom(), self.atom(), self.atom(), pos=pos)
+
+    def numbers(self, pattern) -> list | None:
+        """The Numbers of the literal that starts here, read in one match; None if the text
+        there is anything else (then the atoms are read one by one)."""
+        if self.peeked or pattern is None:
+            return None
+        m = pattern.match(self.text, self.i)
+        if m is None:
+            return None
+        src, line, ls = self.src, self.line, self.ls
+        out = []
+        for g in range(1, pattern.groups + 1):
+            start, end = m.span(g)
+            x = float(m.group(g))
+            if x - x != 0.0:   # inf: as num() does
+                raise _Bail
+            out.append(_Number(x, _Pos(src, line, start - ls + 1)))
+        self.i = m.end()
+        return out
 
     def spec(self):
         k, val, p = self.take()
@@ -677,6 +708,9 @@ class _Fast:
             if low == "v":
                 return self.vector(p)
             if low == "t":
+                nums = self.numbers(_NUMS6)
+                if nums is not None:
+                    return _TransLit(*nums, p)
                 a = self.atom
                 return _TransLit(a(), a(), a(), a(), a(), a(), p)
             return _Name(self.name_parts(val), p)

@@ -305,8 +305,8 @@ class World:
             if i == 0 and name == "WORLD":  # the root is WORLD wherever P: points
                 scope = self.root
                 continue
-            scope = self._find_one(name, scope, ".".join(p.upper() for p in parts[: i + 1]),
-                                   under)
+            shown = name if i == 0 else ".".join(p.upper() for p in parts[: i + 1])
+            scope = self._find_one(name, scope, shown, under)
         return scope
 
     def _find_one(self, name: str, scope: Node, shown: str, under: Node | None = None) -> Node:
