@@ -156,7 +156,7 @@ class Vector:
         return hash(("V",) + tuple(self.v.tolist()))
 
     def typeout(self, digits: int | None = None) -> str:
-        return "V " + " ".join(fmt_number(c, digits) for c in self.v)
+        return "V " + " ".join([fmt_number(c, digits) for c in self.v.tolist()])
 
     def __str__(self):
         return self.typeout()
@@ -279,8 +279,8 @@ class Trans:
         else:
             return typeout_rounded((w, th, ph), self.p.tolist(), digits)
         w, ph = _canon_angle(w), _canon_angle(ph)
-        nums = (w, th, ph, *self.p)
-        return "T " + " ".join(fmt_number(c, digits) for c in nums)
+        nums = (w, th, ph, *self.p.tolist())
+        return "T " + " ".join([fmt_number(c, digits) for c in nums])
 
     def __str__(self):
         return self.typeout()

@@ -70,11 +70,11 @@ class HandAction:
     q: np.ndarray | None = None          # joints, SI
 
 
-class _Snapshot(tuple):
-    """What a statement may change besides the tree (which has its undo log): the cursors and
-    stacks (their names and contents, as tuples: cheaper to take than lists, and a statement
-    almost never fails), the defaults, the settings, the queue and the dirty flag."""
-    __slots__ = ()
+# A statement's snapshot (Session._snapshot): what it may change besides the tree (which has
+# its undo log): the cursors and stacks (their names, and their contents as tuples: cheaper to
+# take than lists, and a statement almost never fails), the defaults, the settings, the queue
+# and the dirty flag.  A plain tuple: the cheapest thing to make, once a statement.
+_Snapshot = tuple
 
 
 class Session:
@@ -312,11 +312,10 @@ class Session:
             self.arm.bend(tip0, check=False)  # the shape it had, wherever the arm is now
 
     def _snapshot(self) -> _Snapshot:
-        c, st = self.cursors, self.stacks
-        return _Snapshot((tuple(c), tuple(map(tuple, c.values())),
-                          tuple(st), tuple(map(tuple, st.values())),
-                          self.defaults, self.units, self.noise_m, self.seed, self.speed,
-                          tuple(self.queue), self.dirty))
+        c, st, T = self.cursors, self.stacks, tuple
+        return (T(c), [*map(T, c.values())], T(st), [*map(T, st.values())],
+                self.defaults, self.units, self.noise_m, self.seed, self.speed,
+                T(self.queue), self.dirty)
 
     def _restore(self, s: _Snapshot) -> None:
         (ckeys, cvals, skeys, svals, self.defaults, self.units, self.noise_m, self.seed,
