@@ -29,6 +29,9 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
+from . import al_fast
 from .errors import PtrRuntimeError
 from .tree import INDEPENDENT, RIGID, SYSTEM, Node, World
 from .values import cosd, sind
@@ -100,22 +103,28 @@ class Namer:
     base and suffix in one way only.
     """
 
-    __slots__ = ("_next",)
+    __slots__ = ("_next", "_own")
 
     def __init__(self) -> None:
         self._next: dict[str, int] = {}
+        self._own: dict[str, str] = {}   # PNAME → _clean(PNAME), made once a PNAME
 
     def name(self, pname: str, parent_al: str | None) -> str:
-        own = _clean(pname)
-        base = own if parent_al is None else f"{parent_al}_{own}"
-        if parent_al is not None and len(base) > MAX_NAME \
-                and not own.startswith(parent_al + "_"):
-            base = own  # deep chains: start again, so the output stays linear
+        own = self._own.get(pname)
+        if own is None:
+            own = self._own[pname] = _clean(pname)
+        if parent_al is None:
+            base = own
+        else:
+            base = f"{parent_al}_{own}"
+            if len(base) > MAX_NAME and not own.startswith(parent_al + "_"):
+                base = own  # deep chains: start again, so the output stays linear
         if not base[0].isalpha():
             base = "N" + base
         k = self._next.get(base)
         if k is None:
-            if base not in RESERVED and not _SUFFIX.fullmatch(base):
+            # a name with no "__" cannot end in __digits: the regex only where it could
+            if base not in RESERVED and ("__" not in base or not _SUFFIX.fullmatch(base)):
                 self._next[base] = 2
                 return base
             k = 1
@@ -452,12 +461,17 @@ def named_walk(world: World, root: Node, *, include_system: bool = False,
 
 
 def compile_al(world: World, root: Node, *, units: str = "inches", include_system: bool = False,
-               digits: int = DEFAULT_DIGITS, ascii: bool = False) -> str:
+               digits: int = DEFAULT_DIGITS, ascii: bool = False, _batch: bool = True) -> str:
     """AL declarations for the structure at ``root`` (WORLD: the whole model).
 
     ``units`` is the length unit of the tree's XFs, written as the factor
     ``*INCHES``, ``*CM``, ``*MM`` or ``*M``; numbers keep ``digits`` decimals;
     ``ascii`` writes ``<-`` for the memo's ``←``.
+
+    The numbers and the general rotations of the whole tree are written a column at a
+    time (:mod:`.al_fast`: the same text as :func:`rot_text` and :func:`number_text` give,
+    which write what it leaves undecided); ``_batch=False`` writes every one through them
+    (the reference the tests compare with).
     """
     unit_word = UNIT_WORDS.get(units)
     if unit_word is None:
@@ -466,39 +480,114 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
     if not root.alive or not world.is_ancestor(world.root, root):
         raise PtrRuntimeError(f"{root.pname} is not a node of this model (it was killed?)")
     arrow = "<-" if ascii else "←"
-    namer = Namer()
-    cache: dict = {}
+    left_out: list[str] = []
 
+    # -- the walk: names, and each node's XF (an object's absolute location) ----------------
+    nodes: list[Node] = []
+    names: list[str] = []
+    parents: list[str | None] = []
+    xfs = []
+    name_of = Namer().name
+    stack: list[tuple[Node, str | None]] = []
+    if root is world.root:
+        c = root.son  # youngest first onto the stack, so the eldest comes out first
+        while c is not None:
+            stack.append((c, None))
+            c = c.ebro
+    else:
+        stack.append((root, None))
+    pop, push = stack.pop, stack.append
+    while stack:
+        node, parent_al = pop()
+        if node.flags & SYSTEM and not include_system and node is not root:
+            _note_left_out(world, node, left_out)
+            continue
+        name = name_of(node.pname, parent_al)
+        nodes.append(node)
+        names.append(name)
+        parents.append(parent_al)
+        xfs.append(node.xf)
+        c = node.son
+        while c is not None:
+            push((c, name))
+            c = c.ebro
+    n = len(nodes)
+    objects_at = [i for i in range(n) if parents[i] is None]
+    if objects_at and root is not world.root:      # the root, first: checked, then placed
+        _check_finite(names[0], xfs[0])
+        xfs[0] = world.abs_loc(root)
+    Rs = np.array([x.R for x in xfs], dtype=float).reshape(n, 3, 3)
+    ps = np.array([x.p for x in xfs], dtype=float).reshape(n, 3)
+    fin = np.isfinite(Rs).all(axis=(1, 2)) & np.isfinite(ps).all(axis=1)
+    if not fin.all():
+        for i in np.flatnonzero(~fin).tolist():   # the first in the walk's order
+            _check_finite(names[i], nodes[i].xf)
+    for i in objects_at:
+        if i or root is world.root:
+            loc = world.abs_loc(nodes[i])
+            if loc is not xfs[i]:
+                xfs[i] = loc
+                Rs[i], ps[i] = loc.R, loc.p
+
+    # -- the numbers: rotations and vectors -----------------------------------------------------
+    rots = al_fast.general_rot_texts(Rs, digits) if _batch else [None] * n
+    cache: dict = {}
+    for i in range(n):
+        if rots[i] is None:
+            R = xfs[i].R
+            key = R.tobytes()
+            rot = cache.get(key)
+            if rot is None:
+                rot = cache[key] = rot_text(R, digits)
+            rots[i] = rot
+    vecs = al_fast.vector_texts(ps, unit_word, digits) if _batch else None
+    if vecs is None:
+        vecs = [vector_text(v, unit_word, digits) for v in ps.tolist()]
+
+    # -- the sections --------------------------------------------------------------------------
     decl_groups: list[list[str]] = []
     objects: list[str] = []
     subparts: list[str] = []
     affixes: list[str] = []
     frames: list[str] = []
-    left_out: list[str] = []
-
-    group: list[str] | None = None
-    for node, name, parent_al in named_walk(world, root, include_system=include_system,
-                                             left_out=left_out, namer=namer):
-        _check_finite(name, node.xf)
-        if parent_al is None:  # an object: the top of the output
-            group = [name]
-            decl_groups.append(group)
-            objects.append(f"ASSERT FORM (TYPE, {name}, OBJECT);")
-            loc = world.abs_loc(node)
-            frames.extend(_evidence_comment(name, node, units))
-            frames.append(f"{name} {arrow} {trans_text('FRAME', loc.R, loc.p, unit_word, digits, cache)};")
-        else:
-            group.append(name)
-            subparts.append(f"ASSERT FORM (SUBPART, {parent_al}, {name});")
-            xf = node.xf
-            if node.how == INDEPENDENT:
-                frames.extend(_evidence_comment(name, node, units))
-                frames.append(f"{name} {arrow} {trans_text('FRAME', xf.R, xf.p, unit_word, digits, cache)};")
+    group: list[str] = []
+    evidence = [i for i in range(n) if nodes[i].evidence is not None]
+    if not evidence:   # the common case: one line (or two) a node, nothing to interleave
+        for i, (node, name, parent_al) in enumerate(zip(nodes, names, parents)):
+            if parent_al is None:
+                group = [name]
+                decl_groups.append(group)
+                objects.append(f"ASSERT FORM (TYPE, {name}, OBJECT);")
+                frames.append(f"{name} {arrow} FRAME({rots[i]},{vecs[i]});")
             else:
-                mode = "RIGIDLY" if node.how == RIGID else "NONRIGIDLY"
-                affixes.extend(_evidence_comment(name, node, units))
-                affixes.append(f"AFFIX {name} TO {parent_al} {mode}\n"
-                               f"    AT {trans_text('TRANS', xf.R, xf.p, unit_word, digits, cache)};")
+                group.append(name)
+                subparts.append(f"ASSERT FORM (SUBPART, {parent_al}, {name});")
+                how = node.how
+                if how == INDEPENDENT:
+                    frames.append(f"{name} {arrow} FRAME({rots[i]},{vecs[i]});")
+                else:
+                    affixes.append(f"AFFIX {name} TO {parent_al} "
+                                   f"{'RIGIDLY' if how == RIGID else 'NONRIGIDLY'}\n"
+                                   f"    AT TRANS({rots[i]},{vecs[i]});")
+    else:
+        for i, (node, name, parent_al) in enumerate(zip(nodes, names, parents)):
+            if parent_al is None:
+                group = [name]
+                decl_groups.append(group)
+                objects.append(f"ASSERT FORM (TYPE, {name}, OBJECT);")
+                frames.extend(_evidence_comment(name, node, units))
+                frames.append(f"{name} {arrow} FRAME({rots[i]},{vecs[i]});")
+            else:
+                group.append(name)
+                subparts.append(f"ASSERT FORM (SUBPART, {parent_al}, {name});")
+                if node.how == INDEPENDENT:
+                    frames.extend(_evidence_comment(name, node, units))
+                    frames.append(f"{name} {arrow} FRAME({rots[i]},{vecs[i]});")
+                else:
+                    mode = "RIGIDLY" if node.how == RIGID else "NONRIGIDLY"
+                    affixes.extend(_evidence_comment(name, node, units))
+                    affixes.append(f"AFFIX {name} TO {parent_al} {mode}\n"
+                                   f"    AT TRANS({rots[i]},{vecs[i]});")
 
     where = _comment_safe(world.path(root))
     out = ["{ AL declarations written by the pointing system (Grossman & Taylor, AIM-274)",
