@@ -95,10 +95,9 @@ def dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, 
 
 
 def _dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, list[str]]:
-    lines = []
     skipped = []
     index: dict[int, int] = {}
-    enc = json.encoder.encode_basestring      # what json.dumps(..., ensure_ascii=False) uses
+    names, dads, hows, xfs, evs = [], [], [], [], []
     for node, _depth in world.walk(root):
         if node is not root:
             if node.dad.id not in index:  # inside a subtree left out
@@ -109,31 +108,93 @@ def _dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str,
                     skipped.append(f"{node.pname} (holding {', '.join(parts[:5])})")
                 continue
         if node is root:
-            xf = world.abs_loc(node)
-            how, dad = "independent", "null"
+            xfs.append(world.abs_loc(node))
+            hows.append("independent")
+            dads.append("null")
         else:
-            xf, how, dad = node.xf, HOW_NAMES[node.how], index[node.dad.id]
-        index[node.id] = len(lines)
-        r = xf.R.ravel().tolist()
-        p = xf.p.tolist()
-        rs = ", ".join(map(repr, r))
-        ps = ", ".join(map(repr, p))
-        if "n" in rs or "n" in ps:   # 'nan' or 'inf': finite floats are digits, '.', '-', 'e'
-            raise ValueError("Out of range float values are not JSON compliant")
-        t = _t_text(angles_of(r), p)
-        ev = ""
-        if isinstance(node.evidence, E.NodeEvidence):   # version 2: where XF came from
-            ev = ', "evidence": ' + json.dumps(E.node_to_json(node.evidence), allow_nan=False,
-                                               ensure_ascii=False)
-        lines.append(f'{{"name": {enc(node.pname)}, "dad": {dad}, "how": "{how}", "R": [{rs}], '
-                     f'"p": [{ps}], "t": "{t}"{ev}}}')
+            xfs.append(node.xf)
+            hows.append(HOW_NAMES[node.how])
+            dads.append(index[node.dad.id])
+        index[node.id] = len(names)
+        names.append(node.pname)
+        ev = node.evidence
+        evs.append(ev)
+    n = len(names)
+    Rs = np.array([x.R for x in xfs], dtype=float).reshape(n, 9)
+    ps = np.array([x.p for x in xfs], dtype=float).reshape(n, 3)
+    if not (np.isfinite(Rs).all() and np.isfinite(ps).all()):
+        raise ValueError("Out of range float values are not JSON compliant")   # as json says
+    # every field of every line, a column at a time, then one format for the whole list
+    k = 17
+    args: list = [None] * (k * n)
+    enc = json.encoder.encode_basestring      # what json.dumps(..., ensure_ascii=False) uses
+    args[0::k] = map(enc, names)
+    args[1::k] = dads
+    args[2::k] = hows
+    for j in range(9):
+        args[3 + j::k] = Rs[:, j].tolist()    # floats: %r is their shortest repr, as json's
+    for j in range(3):
+        args[12 + j::k] = ps[:, j].tolist()
+    args[15::k] = _t_texts(Rs, ps)
+    args[16::k] = [_evidence_text(ev) if ev is not None else "" for ev in evs]
+    line = ('{"name": %s, "dad": %s, "how": "%s", "R": [%r, %r, %r, %r, %r, %r, %r, %r, %r], '
+            '"p": [%r, %r, %r], "t": "%s"%s}')
     # one node per line: readable, diffable, and still one JSON document
-    body = ",\n    ".join(lines)
+    body = ((line + ",\n    ") * n % tuple(args))[:-6]
     head = json.dumps({"format": FORMAT, "version": VERSION, "units": units})[:-1]
     tail = ""
     if isinstance(calibration, E.Calibration):
         tail = ',\n"calibration": ' + json.dumps(E.calibration_to_json(calibration), allow_nan=False)
     return f'{head}, "nodes": [\n    {body}\n]{tail}}}\n', skipped
+
+
+def _evidence_text(ev) -> str:
+    """The ``"evidence"`` field of a node's line (version 2: where XF came from), or ""."""
+    if not isinstance(ev, E.NodeEvidence):
+        return ""
+    return ', "evidence": ' + json.dumps(E.node_to_json(ev), allow_nan=False, ensure_ascii=False)
+
+
+def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
+    """The "t" field of every node: :func:`_t_text` of its angles and p, the whole column
+    in one format where numpy's angles are clearly those ``angles_of`` gives to the printed
+    digits (at least 1e-5 of a printed unit from a rounding midpoint, every test of
+    :func:`_t_text` passed by a margin); the rest one at a time."""
+    n = len(Rs)
+    r = Rs.T
+    with np.errstate(all="ignore"):
+        s = np.hypot(r[2], r[5])
+        th = np.degrees(np.arctan2(s, r[8]))
+        w = np.degrees(np.arctan2(r[5], r[2]))
+        ph = np.degrees(np.arctan2(r[7], -r[6]))
+        ok = s > 1e-9
+        for a in (w, th, ph):
+            t = a * 1e6
+            ok &= (np.abs(t - np.floor(t) - 0.5) > 1e-5) & (np.abs(a) > 1.0001e-4)
+        ok &= (w > -179.9999994) & (ph > -179.9999994)
+        th6 = np.round(th, 6)
+        ok &= (th6 != 0.0) & (th6 != 180.0)
+        for j in range(3):
+            x = np.abs(ps[:, j])
+            ok &= (x == 0.0) | ((x >= 1e-4) & (x < 1e9))
+    idx = np.flatnonzero(ok)
+    out: list[str] = [""] * n
+    if len(idx):
+        cols = np.column_stack([w[idx], th[idx], ph[idx], ps[idx]])
+        text = ("T %.6f %.6f %.6f %.6f %.6f %.6f\n" * len(idx)) % tuple(cols.ravel().tolist())
+        for zeros in ("0000", "00", "0"):            # up to 7 trailing zeros, then the point
+            text = text.replace(zeros + " ", " ").replace(zeros + "\n", "\n")
+        text = text.replace(". ", " ").replace(".\n", "\n")
+        if " -0" in text:
+            text = text.replace(" -0 ", " 0 ").replace(" -0 ", " 0 ").replace(" -0\n", " 0\n")
+        for i, t in zip(idx.tolist(), text.split("\n")):
+            out[i] = t
+    if len(idx) < n:
+        rows = Rs.tolist()
+        prow = ps.tolist()
+        for i in np.flatnonzero(~ok).tolist():
+            out[i] = _t_text(angles_of(rows[i]), prow[i])
+    return out
 
 
 _ZEROS = re.compile(r"\.?0+(?= |$)")

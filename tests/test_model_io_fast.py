@@ -167,3 +167,18 @@ def test_random_models_read_the_same_both_ways(rows):
            "nodes": [{"name": n, "dad": d, "how": h, "R": R, "p": p} for n, d, h, R, p in rows]}
     text = json.dumps(doc)
     assert _outcome(text, model_io.loads) == _outcome(text, _slow)
+
+
+def test_the_t_field_a_column_at_a_time_is_the_one_at_a_time_text():
+    from pointing.lang.values import angles_of
+    g = np.random.default_rng(7)
+    angles = [0, 90, -90, 180, 45, 1e-5, 0.00012, -179.9999996, 179.9999996, 12.3456785]
+    ts = [Trans.from_angles(a, b, c, x, y, z) for a in angles for b in (0, 1e-7, 33, 90, 180)
+          for c in angles[:6] for x, y, z in ((0, -0.0, 1e-5), (1e9, -3e-7, 5), (1.25, 2, -3))]
+    ts += [Trans(Trans.from_angles(*g.uniform(-180, 180, 3)).R, g.uniform(-50, 50, 3))
+           for _ in range(3000)]
+    Rs = np.array([t.R.ravel() for t in ts])
+    ps = np.array([t.p for t in ts])
+    got = model_io._t_texts(Rs, ps)
+    assert got == [model_io._t_text(angles_of(r), p) for r, p in zip(Rs.tolist(), ps.tolist())]
+    assert got == [t.typeout(digits=6) for t in ts]
