@@ -36,12 +36,12 @@ import os
 import re
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Callable, Sequence
 
 from . import ast as A
 from . import fileio
+from .fileio import package_folder
 from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .spelling import did_you_mean
@@ -61,7 +61,7 @@ MAX_STATEMENTS = 100_000    # what one top-level call may expand to
 
 def library_folder():
     """The folder of the libraries shipped with the package (a Traversable)."""
-    return resources.files(LIBRARY_PACKAGE)
+    return package_folder(LIBRARY_PACKAGE)
 
 
 # -- the table -----------------------------------------------------------------
@@ -356,7 +356,9 @@ class Expander:
 
     # -- public ---------------------------------------------------------------
     def expand(self, stmt, base_dir: Path | None) -> list:
-        """The primitive statements ``stmt`` stands for (raises PtrError)."""
+        """The primitive statements ``stmt`` stands for (raises PtrError).  Only a macro call,
+        a macro definition and ``use`` are changed; any other statement is ``[stmt]`` (the
+        interpreter and the checker count on it, and skip this call for them)."""
         t = type(stmt)
         if t is A.MacroCall:
             out: list = []
