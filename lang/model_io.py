@@ -273,12 +273,21 @@ def _rotation(path: str, i: int, R) -> np.ndarray:
 def _no_gc():
     """The collector paused: reading and writing a model make many objects and no garbage
     cycles, and a collection would walk them all again and again (it doubled the time of
-    reading a 10⁵-node model)."""
+    reading a 10⁵-node model).
+
+    On the way out the objects made are put straight into the oldest generation
+    (``gc.freeze()`` then ``gc.unfreeze()``: two list splices, no walk), where they belong:
+    a model lives long, and otherwise the first collection after this one walks every one
+    of them (0.1–0.2 s at 10⁵ nodes), and each promotion walks them again.  Not when
+    something is frozen already (a program's parse, say): unfreezing would thaw it."""
     was_on = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
+        if gc.get_freeze_count() == 0:
+            gc.freeze()
+            gc.unfreeze()
         if was_on:
             gc.enable()
 
@@ -475,4 +484,5 @@ def load(path: str | os.PathLike) -> tuple[World, Node, str]:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise ModelFileError(str(path), f"is not UTF-8 text (byte {e.start})") from None
+    del raw   # 34 MB at 10⁵ nodes, not needed while the text is parsed
     return loads(text, str(path))

@@ -281,6 +281,8 @@ def _cmd_al(args) -> int:
     from pointing.lang import fileio, model_io
     from pointing.lang.al import compile_al
     from pointing.lang.errors import PtrError
+    import gc
+    gc.disable()  # one model read and written: no garbage cycles worth a collection's walk
     try:
         world, root, units = _read_model("ptr al", args.model, args.units)
         import gc
