@@ -30,8 +30,8 @@ import os
 import stat
 from pathlib import Path
 
-__all__ = ["FileProblem", "LIMITS", "read_bytes", "read_text", "write_atomic", "check_name",
-           "TMP_MARK"]
+__all__ = ["FileProblem", "LIMITS", "iter_bytes", "read_bytes", "read_text", "write_atomic",
+           "check_name", "TMP_MARK"]
 
 MiB = 1024 * 1024
 #: The largest file of each kind that is read, in bytes.
@@ -97,8 +97,9 @@ def _size_text(n: int) -> str:
     return f"{n / MiB:.0f} MiB" if n >= MiB else f"{n} bytes"
 
 
-def read_bytes(path, kind: str = "script") -> bytes:
-    """The bytes of a regular file no larger than ``LIMITS[kind]``; else FileProblem."""
+def _open_regular(path, kind: str) -> int:
+    """A descriptor of the regular file at ``path``, no larger than ``LIMITS[kind]`` (checked
+    before anything is read); else FileProblem."""
     limit = LIMITS[kind]
     if check_name(path) is not None:
         raise FileProblem(path, "a file name cannot hold a NUL character")
@@ -113,21 +114,41 @@ def read_bytes(path, kind: str = "script") -> bytes:
         if st.st_size > limit:
             raise FileProblem(path, f"it is {_size_text(st.st_size)}, more than the "
                                     f"{_size_text(limit)} a {kind} file may be")
-        chunks, got = [], 0
+    except BaseException as e:
+        os.close(fd)
+        if isinstance(e, OSError) and not isinstance(e, FileProblem):
+            raise FileProblem(path, _reason(e)) from None
+        raise
+    return fd
+
+
+def iter_bytes(path, kind: str = "script", block: int = 16 * MiB):
+    """The bytes of a regular file no larger than ``LIMITS[kind]``, in blocks of at most
+    ``block`` bytes (a generator: the file is refused, FileProblem, before the first block;
+    a file that grows past the limit while it is read raises FileProblem on the way)."""
+    limit = LIMITS[kind]
+    fd = _open_regular(path, kind)
+    try:
+        got = 0
         while got <= limit:
-            b = os.read(fd, min(limit + 1 - got, 16 * MiB))
+            try:
+                b = os.read(fd, min(limit + 1 - got, block))
+            except OSError as e:
+                raise FileProblem(path, _reason(e)) from None
             if not b:
                 break
-            chunks.append(b)
             got += len(b)
-        if got > limit:
-            raise FileProblem(path, f"it grew past the {_size_text(limit)} a {kind} file may be "
-                                    "while it was read")
-        return b"".join(chunks)
-    except OSError as e:
-        raise FileProblem(path, _reason(e)) from None
+            if got > limit:
+                raise FileProblem(path, f"it grew past the {_size_text(limit)} a {kind} file "
+                                        "may be while it was read")
+            yield b
     finally:
         os.close(fd)
+
+
+def read_bytes(path, kind: str = "script") -> bytes:
+    """The bytes of a regular file no larger than ``LIMITS[kind]``; else FileProblem."""
+    return b"".join(iter_bytes(path, kind))
 
 
 def read_text(path, kind: str = "script", errors: str = "strict") -> str:

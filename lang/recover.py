@@ -172,8 +172,10 @@ def _rehome(source: Source, text: str) -> None:
     source._lines = None
 
 
-def parse_all(text: str, name: str = "<input>") -> Recovered:
-    """Parse ``text`` with recovery (see the module's doc).  Never raises for bad text."""
+def parse_all(text: str, name: str = "<input>", max_errors: int = MAX_ERRORS) -> Recovered:
+    """Parse ``text`` with recovery (see the module's doc).  Never raises for bad text.
+    Past ``max_errors`` syntax errors the rest of the text is not parsed (the statements
+    before the last error's are kept)."""
     try:
         return Recovered(parse(text, name), [])
     except PtrSyntaxError as first:
@@ -219,7 +221,7 @@ def parse_all(text: str, name: str = "<input>") -> Recovered:
         if resume <= pos:         # pragma: no cover - always moves on; a guard all the same
             resume = _advance(spans, pos, text)
         pos = resume
-        if pos >= len(text) or len(errors) >= MAX_ERRORS:
+        if pos >= len(text) or len(errors) >= max_errors:
             break
         try:
             prog = _parse_piece(text, name, lines, pos, len(text))

@@ -63,12 +63,116 @@ def read_script(path: str, stdin=None) -> tuple[str, str]:
             data = fileio.read_bytes(path, "script")
         except fileio.FileProblem as e:
             raise Unreadable(str(e)) from None
+    bom = 3 if data.startswith(BOM) else 0
     try:
         return name, data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        line = data[:e.start].count(b"\n") + 1
-        raise Unreadable(f"cannot read {name}: it is not UTF-8 text "
-                          f"(byte {e.start}, line {line})") from None
+        raise _not_utf8(name, bom + e.start, data.count(b"\n", 0, bom + e.start) + 1) from None
+
+
+BOM = b"\xef\xbb\xbf"
+BLOCK = 64 * 1024  # bytes read at a time by ptr check (bigger blocks only hold more text)
+
+
+def _not_utf8(name: str, byte: int, line: int) -> Unreadable:
+    return Unreadable(f"cannot read {name}: it is not UTF-8 text (byte {byte}, line {line})")
+
+
+def stream_script(path: str, stdin=None, block: int | None = None):
+    """(name for messages, the text in pieces): :func:`read_script` for a reader that takes
+    the text as it comes (``ptr check``).  The pieces are read when they are asked for; the
+    iterator raises :class:`Unreadable` (with read_script's message) where it finds that the
+    file cannot be read: refused before any piece for what is not a regular file or too
+    large, on the way for bytes that are not UTF-8 or a file that grows too large."""
+    block = block or BLOCK
+    if path == "-":
+        return STDIN_NAME, _stdin_pieces(stdin if stdin is not None else sys.stdin, block)
+    try:
+        blocks = fileio.iter_bytes(path, "script", block)
+        return path, _decoded(_checked(blocks, next(blocks, b"")), path)
+    except fileio.FileProblem as e:
+        raise Unreadable(str(e)) from None
+
+
+def _checked(blocks, first: bytes):
+    yield first
+    try:
+        yield from blocks
+    except fileio.FileProblem as e:
+        raise Unreadable(str(e)) from None
+
+
+def _stdin_pieces(stream, block: int):
+    limit = fileio.LIMITS["script"]
+    binary = hasattr(stream, "buffer")
+    got = 0
+
+    def read():
+        nonlocal got
+        while True:
+            try:
+                data = stream.buffer.read(block) if binary else stream.read(block)
+            except (OSError, ValueError) as e:
+                raise Unreadable(f"cannot read standard input: {e}") from None
+            if not data:
+                return
+            got += len(data)
+            if got > limit:
+                raise Unreadable(f"cannot read standard input: it is more than the "
+                                 f"{limit // fileio.MiB} MiB a script may be")
+            yield data
+
+    if not binary:   # a text stream (tests): its text as it is, as read_script takes it
+        gen = read()
+        first = next(gen, None)
+        if first is None:
+            return
+        if isinstance(first, str):
+            yield first
+            yield from gen
+            return
+        yield from _decoded(_chain(first, gen), STDIN_NAME)
+        return
+    yield from _decoded(read(), STDIN_NAME)
+
+
+def _chain(first, rest):
+    yield first
+    yield from rest
+
+
+def _decoded(blocks, name: str):
+    """UTF-8 text (a byte-order mark dropped) of the bytes in ``blocks``, in pieces that end
+    at line breaks (a UTF-8 sequence never holds the byte of \\n, so each piece decodes
+    alone); raises Unreadable at the first byte that is not UTF-8, as read_script says it."""
+    carry: list = []
+    offset = lines = 0      # file offset and line breaks before the piece being decoded
+    first = True
+    for b in blocks:
+        cut = b.rfind(b"\n") + 1
+        if not cut:
+            carry.append(b)
+            continue
+        piece = b"".join(carry + [b[:cut]]) if carry else b[:cut]
+        carry = [b[cut:]] if cut < len(b) else []
+        skip = 3 if first and piece.startswith(BOM) else 0
+        first = False
+        try:
+            text = (piece[skip:] if skip else piece).decode("utf-8")
+        except UnicodeDecodeError as e:
+            at = skip + e.start
+            raise _not_utf8(name, offset + at, lines + piece.count(b"\n", 0, at) + 1) from None
+        offset += len(piece)
+        lines += piece.count(b"\n")
+        yield text
+    piece = b"".join(carry)
+    if piece or first:
+        skip = 3 if first and piece.startswith(BOM) else 0
+        try:
+            yield piece[skip:].decode("utf-8")
+        except UnicodeDecodeError as e:
+            at = skip + e.start
+            raise _not_utf8(name, offset + at, lines + piece.count(b"\n", 0, at) + 1) from None
 
 
 def _plural(n: int, word: str) -> str:
@@ -78,30 +182,26 @@ def _plural(n: int, word: str) -> str:
 def cmd_check(paths: Sequence[str], *, stdout: TextIO, stderr: TextIO, stdin=None,
               search_path: Sequence[Path] = ()) -> int:
     """``ptr check``: 0 no errors, 1 errors, 2 an unreadable file."""
-    from .checker import check_text  # here, so that ptr fmt need not load it (nor numpy)
+    from .stream import check_stream  # here, so that ptr fmt need not load it (nor numpy)
     errors = warnings = files = unreadable = 0
     for path in paths:
+        base = Path(path).parent if path != "-" else None
         try:
-            name, text = read_script(path, stdin)
+            name, pieces = stream_script(path, stdin)
+            e, w = check_stream(pieces, name, out=stdout, base_dir=base, search_path=search_path)
         except Unreadable as e:
             print(f"ptr check: {e}", file=stderr)
             unreadable += 1
             continue
-        files += 1
-        base = Path(path).parent if path != "-" else None
-        try:
-            problems = check_text(text, name, base_dir=base, search_path=search_path)
         except Exception as e:  # pragma: no cover - a bug must not end in a traceback
-            print(f"ptr check: internal error while checking {name}: {type(e).__name__}: {e} "
+            shown = STDIN_NAME if path == "-" else path
+            print(f"ptr check: internal error while checking {shown}: {type(e).__name__}: {e} "
                   "(please report it)", file=stderr)
             unreadable += 1
             continue
-        for p in problems:
-            if p.severity == "warning":
-                warnings += 1
-            else:
-                errors += 1
-            print(p.render(), file=stdout)
+        files += 1
+        errors += e
+        warnings += w
     summary = f"{_plural(errors, 'error')}, {_plural(warnings, 'warning')} in {_plural(files, 'file')}"
     if unreadable:
         summary += f" ({_plural(unreadable, 'file')} could not be read)"
