@@ -14,8 +14,10 @@ kinematics beside Drake's SNOPT), ``ik_fr3`` (the FR3's IK from far seeds beside
 IK), ``accuracy`` (pointing accuracy of record×3 + construct beside theory), ``lsp`` (the
 language server's start-up and its diagnostics latency after an edit), ``franka`` (the live FR3
 driver on franky-sim: a state read, a short motion), ``fits`` (fit circle/plane/frame beside the
-Cramér–Rao bound, predicted against true errors, calibrate 4/8 beside theory).
+Cramér–Rao bound, predicted against true errors, calibrate 4/8 beside theory), ``stream``
+(peak memory of ``ptr check`` against the number of lines, streamed against whole-text
+throughput).
 """
 
 GROUPS = ("lang", "startup", "run", "editor", "al", "exports", "models", "ik", "ik_fr3",
-          "accuracy", "lsp", "franka", "fits")
+          "accuracy", "lsp", "franka", "fits", "stream")

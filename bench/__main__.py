@@ -85,6 +85,9 @@ def _run_group(name: str, quick: bool, log):
     if name == "fits":
         from .fits_bench import fits_group
         return fits_group(quick, log), ""
+    if name == "stream":
+        from .stream_bench import stream
+        return stream(quick, log), ""
     if name == "franka":
         from .franka_bench import franka
         return franka(quick, log), ""

@@ -49,8 +49,8 @@ from .recover import MAX_ERRORS, _move, parse_all, statements
 __all__ = ["CHUNK_LINES", "Runs", "check_stream", "chunks"]
 
 CHUNK_LINES = 1000   # statements are parsed and checked in runs of about this many lines
-SPOOL_BYTES = 4 * 1024 * 1024   # rendered problems kept in memory before they go to disk
-QUEUE_RECORDS = 4096            # rendered queue warnings kept in memory before they go to disk
+SPOOL_BYTES = 1024 * 1024       # rendered problems kept in memory before they go to disk
+QUEUE_RECORDS = 2048            # rendered queue warnings kept in memory before they go to disk
 
 
 # -- cutting the text into runs of whole statements -------------------------------------
