@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from . import fit_theory as T
-from .common import Figure, clock
+from .common import Figure, clock, cpu
 
 NOISES = (0.01, 0.03, 0.1)          # inches, one standard deviation
 RIM_RADIUS = 1.0                    # inches
@@ -103,10 +103,8 @@ def fits_group(quick: bool, log) -> list[Figure]:
         run(reset + f"\nset noise {sigma:g}\nset seed {int(sigma * 1000) + 7}")
         cases = (
             ("fit circle 8", rim_text, rim_true.mean(axis=0), circle_aim,
-             T.circle_crb(rim_true.mean(axis=0), circle_aim[:, 2], RIM_RADIUS,
-                          [math.atan2(*(circle_aim.T @ (p - rim_true.mean(axis=0)))[[1, 0]])
-                           for p in rim_true],
-                          sigma, xref=np.array([1.0, 0, 0]))),
+             T.circle_crb_of(rim_true, rim_true.mean(axis=0), circle_aim[:, 2], sigma,
+                             xref=np.array([1.0, 0, 0]))),
             ("fit plane 6", grid_text, grid_true.mean(axis=0), plane_aim,
              T.plane_crb(grid_true, sigma)),
             ("fit frame 2 2 2", frame_text, o, bracket.R, T.frame_crb(o, pz, px, (2, 2, 2), sigma)),
@@ -114,7 +112,7 @@ def fits_group(quick: bool, log) -> list[Figure]:
         for name, text, p_true, R_true, (b_pos, b_ang) in cases:
             prog = parse(text).statements
             pos, ang, pred_p, pred_a = [], [], [], []
-            t0 = clock()
+            t0, c0 = clock(), cpu()
             for _ in range(trials):
                 for st in prog:
                     s.run(st)
@@ -124,12 +122,12 @@ def fits_group(quick: bool, log) -> list[Figure]:
                 ang.append(_angle(R_true, got.R) ** 2)
                 pred_p.append(f.origin_err ** 2)
                 pred_a.append(f.axes_err_deg ** 2)
-            dt = clock() - t0
+            dt, dc = clock() - t0, cpu() - c0
             rms = [math.sqrt(float(np.mean(x))) for x in (pos, ang, pred_p, pred_a)]
-            log(f"  σ {sigma:g} in, {name}: {trials} trials in {dt:.0f} s; origin rms "
+            log(f"  σ {sigma:g} in, {name}: {trials} trials in {dt:.0f} s (CPU {dc:.0f} s); origin rms "
                 f"{rms[0]:.4g} in (CRB {b_pos:.4g}, predicted {rms[2]:.4g}); axes rms "
                 f"{rms[1]:.4g}° (CRB {b_ang:.4g}, predicted {rms[3]:.4g})")
-            x = {"trials": trials, "seconds": dt}
+            x = {"trials": trials, "seconds": dt, "cpu_seconds": dc}
             figs += [
                 Figure("fits", f"σ {sigma:g} in: {name}, origin rms error (in)", rms[0], "in",
                        _band(0.10, b_pos), fmt="{:.4g}", shown_target=f"CRB {b_pos:.4g} ±10%",
@@ -164,7 +162,7 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
                        for d in _directions(n)) + f"calibrate {n}"
         prog = parse(text).statements
         errs, theory, means, maxes, loos = [], [], [], [], []
-        t0 = clock()
+        t0, c0 = clock(), cpu()
         for _ in range(trials):
             for st in prog:
                 s.run(st)
@@ -174,12 +172,12 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
             means.append(float(r.residuals.mean()) * 1000)   # mm
             maxes.append(float(r.residuals.max()) * 1000)
             loos.append(r.loo_rms / s.metres)
-        dt = clock() - t0
+        dt, dc = clock() - t0, cpu() - c0
         err, th = math.sqrt(np.mean(errs)), math.sqrt(np.mean(theory))
-        log(f"  σ {sigma:g} in, calibrate {n}: {trials} trials in {dt:.0f} s; tip rms error "
+        log(f"  σ {sigma:g} in, calibrate {n}: {trials} trials in {dt:.0f} s (CPU {dc:.0f} s); tip rms error "
             f"{err:.4g} in (theory {th:.4g}); residual mean {np.mean(means):.3g} mm, max "
             f"{np.mean(maxes):.3g} mm (ABB 0.27, 0.79 mm)")
-        x = {"trials": trials, "seconds": dt}
+        x = {"trials": trials, "seconds": dt, "cpu_seconds": dc}
         figs += [
             Figure("fits", f"σ {sigma:g} in: calibrate {n}, tip rms error (in)", err, "in",
                    _band(0.10, th), fmt="{:.4g}", shown_target=f"theory {th:.4g} ±10%", extra=x),

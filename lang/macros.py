@@ -31,32 +31,37 @@ What an argument may stand for
 """
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Callable, Sequence
 
 from . import ast as A
 from . import fileio
+from .fileio import package_folder
 from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
+from .spelling import did_you_mean
 from .numbers import fmt_number
 
 __all__ = ["MacroTable", "Expander", "builtin_table", "library_folder", "find_library"]
 
 LIBRARY_PACKAGE = "pointing.lang.library"
+# The memo's names of the cursors (CURNODE …): typed as a statement, a hint names the cursor.
+MEMO_CURSORS = {"curnode": "n:", "curdad": "d:", "curpath": "p:", "curref": "r:",
+                "curmove": "m:", "curtop": "t:", "curkill": "k:"}
+# What may begin a statement (the command words, operators, mnemonics; not v t end).
+_START_WORDS = sorted(RESERVED - {"v", "t", "end"}) + list(MEMO_CURSORS)
 MAX_DEPTH = 100            # macros calling macros, this deep at most
 MAX_STATEMENTS = 100_000    # what one top-level call may expand to
 
 
 def library_folder():
     """The folder of the libraries shipped with the package (a Traversable)."""
-    return resources.files(LIBRARY_PACKAGE)
+    return package_folder(LIBRARY_PACKAGE)
 
 
 # -- the table -----------------------------------------------------------------
@@ -163,6 +168,7 @@ def _validate(mdef: A.MacroDef) -> list[PtrError]:
 def _builtin_defs() -> tuple:
     f = library_folder() / "builtin.ptr"
     program = parse(f.read_text(encoding="utf-8"), str(f))
+    program.source.library = True   # errors inside lead with the user's line
     return tuple(s for s in program.statements if isinstance(s, A.MacroDef))
 
 
@@ -350,7 +356,9 @@ class Expander:
 
     # -- public ---------------------------------------------------------------
     def expand(self, stmt, base_dir: Path | None) -> list:
-        """The primitive statements ``stmt`` stands for (raises PtrError)."""
+        """The primitive statements ``stmt`` stands for (raises PtrError).  Only a macro call,
+        a macro definition and ``use`` are changed; any other statement is ``[stmt]`` (the
+        interpreter and the checker count on it, and skip this call for them)."""
         t = type(stmt)
         if t is A.MacroCall:
             out: list = []
@@ -439,6 +447,8 @@ class Expander:
                            via=use.via) from None
         try:
             program = parse(text, shown)
+            if not isinstance(f, Path):   # a library shipped with the package
+                program.source.library = True
         except PtrSyntaxError as e:
             if not e.hint:
                 e.hint = f"in the library loaded by use at {use.pos}"
@@ -499,13 +509,14 @@ class Expander:
 
     def _unknown(self, call: A.MacroCall) -> PtrNameError:
         names = self.table.names()
-        close = difflib.get_close_matches(call.name, names, n=3, cutoff=0.6)
-        close_words = difflib.get_close_matches(call.name.lower(), sorted(RESERVED), n=2,
-                                                cutoff=0.75)
-        hints = [c.lower() for c in close] + close_words
-        if hints:
-            hint = "did you mean " + " or ".join(dict.fromkeys(hints)) + "?"
-        else:
+        cursor = MEMO_CURSORS.get(call.name.lower())
+        if cursor is not None:
+            return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
+                                via=call.via, hint=f"{call.name} is the memo's name for the cursor "
+                                f"{cursor.upper()}; write {cursor} (as in {cursor}←world)")
+        hint = did_you_mean(call.name, [n.lower() for n in names] + _START_WORDS,
+                            shown=lambda w: MEMO_CURSORS.get(w, w))
+        if not hint:
             hint = "known macros: " + " ".join(n.lower() for n in names)
         return PtrNameError(f"there is no command or macro named {call.name}", call.pos,
                             via=call.via, hint=hint)
