@@ -386,6 +386,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     table = table.copy() if table is not None else builtin_table()
     expander = Expander(table, search_path, warn=checker.report)
     run = checker.run
+    expands = (A.MacroCall, A.MacroDef, A.Use)
     problems = checker.problems
     syntax: list[str] = []
     spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
@@ -420,7 +421,10 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                 checker.anchor = index
                 index += 1
                 tp = type(stmt)
-                if tp is A.MacroDef or tp is A.Use:
+                if tp not in expands:       # its own expansion
+                    run(stmt)
+                    continue
+                if tp is not A.MacroCall:   # a definition or use: its positions live on
                     stmt = _defined(stmt, t)
                 try:
                     prims = expander.expand(stmt, base_dir)
