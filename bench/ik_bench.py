@@ -26,7 +26,11 @@ its ``tol`` bounds the squared residual, and its default 1e-6 verifies on almost
 A solve counts as a success only if it is verified: the plant's FK of the joints is within
 2.54e-8 m and 1e-4° of the target, and the joints are inside the limits.  Times are wall
 times of the whole call (for Drake: building the program and solving; the solve alone is kept
-in the JSON), over every target, failed ones too.
+in the JSON), over every target, failed ones too; the log has the process CPU time a call
+beside them.  Each solver runs in a pass of its own over all the targets (ours, then the
+peer, then Drake), as a caller solving pose after pose would run it, and is verified outside
+the timed part.  Beside (information, no target): ours and the peer timed once more on each
+target right after a Drake solve, with the caches it left cold.
 """
 from __future__ import annotations
 
@@ -34,7 +38,7 @@ import math
 
 import numpy as np
 
-from .common import Figure, clock, median, percentile
+from .common import Figure, clock, cpu, median, percentile
 
 POS_TOL = 1e-6 * 0.0254          # m
 ANG_TOL_DEG = 1e-4               # degrees
@@ -189,7 +193,8 @@ def ik(quick: bool, log) -> list[Figure]:
     figs = fk(quick, log, cell, peer)
     for mode in ("near", "far"):
         rec = {s: {"t": [], "ok": 0, "reported": 0, "solve_t": [], "pos": [], "ang": [],
-                   "good": []} for s in solvers}
+                   "good": [], "cold_t": []} for s in solvers}
+        cases = []
         for _ in range(n):
             q_true = rng.uniform(lo, hi)
             T = cell.arm_pose(q_true)
@@ -199,15 +204,10 @@ def ik(quick: bool, log) -> list[Figure]:
                 seed = np.clip(q_true + noise, lo, hi)
             else:
                 seed = rng.uniform(lo, hi)
-            # ours
-            t = clock()
-            try:
-                q = cell.solve_ik(T, seed=seed)
-                reported = True
-            except ArmError:
-                q, reported = None, False
-            dt = clock() - t
-            r = rec["ours"]
+            cases.append((T, seed, X_BW @ T))
+
+        def record(name, q, reported, dt, T):
+            r = rec[name]
             r["t"].append(dt)
             r["reported"] += reported
             good, ep, ea = verified(q, T)
@@ -215,36 +215,58 @@ def ik(quick: bool, log) -> list[Figure]:
             r["good"].append(good)
             r["pos"].append(ep)
             r["ang"].append(ea)
+            return good
+
+        def ours_solve(T, seed):
+            try:
+                return cell.solve_ik(T, seed=seed), True
+            except ArmError:
+                return None, False
+
+        # Each solver in a pass of its own over the targets (as a caller solving pose after
+        # pose): ours, then the peer, then Drake.  The answers are verified after each call,
+        # outside the timed part.
+        answers = []
+        c0 = cpu()
+        for T, seed, _ in cases:
+            t = clock()
+            q, reported = ours_solve(T, seed)
+            answers.append((q, reported, clock() - t))
+        rec["ours"]["cpu_us"] = (cpu() - c0) / n * 1e6
+        for (T, seed, _), (q, reported, dt) in zip(cases, answers):
+            good = record("ours", q, reported, dt, T)
             every = K.stanford_ik(X_BW @ T, seed, lo, hi)    # all the closed-form solutions
+            r = rec["ours"]
             r.setdefault("nearest", 0)
             r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
-            # roboticstoolbox's ik_LM
-            if peer is not None:
+        if peer is not None:
+            answers = []
+            c0 = cpu()
+            for _, seed, T_B in cases:
                 t = clock()
-                qr, success = peer.solve(X_BW @ T, seed)
-                dt = clock() - t
-                r = rec["rtb"]
-                r["t"].append(dt)
-                r["reported"] += success
-                good, ep, ea = verified(qr, T)
-                r["ok"] += good
-                r["good"].append(good)
-                r["pos"].append(ep)
-                r["ang"].append(ea)
-            # Drake, both ways
+                qr, success = peer.solve(T_B, seed)
+                answers.append((qr, success, clock() - t))
+            rec["rtb"]["cpu_us"] = (cpu() - c0) / n * 1e6
+            for (T, _, _), (qr, success, dt) in zip(cases, answers):
+                record("rtb", qr, success, dt, T)
+        # Drake, both ways; after each Drake solve, ours and the peer once more on the same
+        # target, timed only (their caches cold, as amid other work).
+        for T, seed, T_B in cases:
             for kind in ("constraints", "costs"):
                 t = clock()
                 qd, success, t_solve = drake.solve(T, seed, kind)
                 dt = clock() - t
-                r = rec["drake-" + kind]
-                r["t"].append(dt)
-                r["solve_t"].append(t_solve)
-                r["reported"] += success
-                good, ep, ea = verified(qd, T)
-                r["ok"] += good
-                r["good"].append(good)
-                r["pos"].append(ep)
-                r["ang"].append(ea)
+                record("drake-" + kind, qd, success, dt, T)
+                rec["drake-" + kind]["solve_t"].append(t_solve)
+                if kind == "costs":
+                    t = clock()
+                    ours_solve(T, seed)
+                    rec["ours"]["cold_t"].append(clock() - t)
+                    if peer is not None:
+                        drake.solve(T, seed, kind)
+                        t = clock()
+                        peer.solve(T_B, seed)
+                        rec["rtb"]["cold_t"].append(clock() - t)
         for s in solvers:
             r = rec[s]
             if not r["t"]:
@@ -253,9 +275,14 @@ def ik(quick: bool, log) -> list[Figure]:
             r["p90_ms"] = percentile(r["t"], 90) * 1e3
             r["median_pos_err_m"] = median(r["pos"])
             r["median_ang_err_deg"] = median(r["ang"])
+            if r["cold_t"]:
+                r["cold_median_ms"] = median(r["cold_t"]) * 1e3
             log(f"  IK {mode} seed, {s}: verified {r['ok']}/{n} (solver said success "
-                f"{r['reported']}), median {r['median_ms']:.2f} ms, 90th pct {r['p90_ms']:.2f} ms, "
+                f"{r['reported']}), median {r['median_ms']:.3f} ms, 90th pct {r['p90_ms']:.3f} ms, "
                 f"median error {r['median_pos_err_m']:.1e} m {r['median_ang_err_deg']:.1e}°"
+                + (f", CPU {r['cpu_us']:.1f} µs a call" if "cpu_us" in r else "")
+                + (f", right after a Drake solve median {r['cold_median_ms']:.3f} ms"
+                   if r["cold_t"] else "")
                 + (f", solve alone median {median(r['solve_t']) * 1e3:.2f} ms" if r["solve_t"] else ""))
         ours = rec["ours"]
         dr = [rec["drake-constraints"], rec["drake-costs"]]
@@ -296,6 +323,13 @@ def ik(quick: bool, log) -> list[Figure]:
             figs.append(Figure("ik", f"IK {mode} seed, ik_LM median / ours (ratio)", ratio, "",
                                (">=", PEER_RATIO), fmt="{:.2f}",
                                shown_target=f">= {PEER_RATIO} (the peer in the same run)"))
+        if ours["cold_t"]:
+            cold = ours["cold_median_ms"] * 1e3
+            rt_cold = rt.get("cold_median_ms")
+            figs.append(Figure(
+                "ik", f"IK {mode} seed, ours right after a Drake solve: median (µs)", cold, "µs",
+                None, fmt="{:.1f}", shown_target="(cold caches)" if rt_cold is None else
+                f"(ik_LM {rt_cold * 1e3:.1f}, ratio {rt_cold * 1e3 / cold:.2f})"))
         for kind, d in zip(("constraints", "costs"), dr):
             extra = {k: v for k, v in d.items() if k not in ("pos", "ang", "good")}
             extra["solve_median_ms"] = median(d["solve_t"]) * 1e3

@@ -17,10 +17,11 @@ __all__ = [
     "DH_D", "DH_A", "DH_ALPHA", "DH_THETA3", "PRISMATIC", "REVOLUTE", "STANFORD_WEIGHT",
     "dh_transforms", "dh_forward", "stanford_jacobian", "stanford_ik", "stanford_newton",
     "stanford_dls", "stanford_fk", "dh_forward_fast", "stanford_fk_error",
-    "stanford_solutions", "stanford_solve",
+    "stanford_solutions", "stanford_solve", "stanford_nearest",
 ]
 
 INCH = 0.0254  # metres, exactly
+_cos, _sin, _atan2, _hypot, _sqrt = math.cos, math.sin, math.atan2, math.hypot, math.sqrt
 
 # Accuracy demanded of every IK (1e-6 inch, 1e-4 degree), and what the solvers aim for.
 IK_POS_TOL = 1e-6 * INCH
@@ -259,26 +260,30 @@ def stanford_fk(q: Sequence[float]) -> tuple[tuple[float, ...], tuple[float, flo
     zeros and ±1 of α = ±90° left out): the same frame as :func:`dh_forward`, which a test
     checks to 1e-15, and the Drake plant to 1e-12."""
     q1, q2, d3, q4, q5, q6 = q
-    c1, s1, c2, s2 = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
-    c4, s4, c5, s5 = math.cos(q4), math.sin(q4), math.cos(q5), math.sin(q5)
-    c6, s6 = math.cos(q6), math.sin(q6)
-    # frame 3's axes (X3, Y3, Z3) and origin
-    x3 = (s1, -c1, 0.0)
-    y3 = (c2 * c1, c2 * s1, -s2)
-    z3 = (s2 * c1, s2 * s1, c2)
-    p = (_E * -s1 + d3 * z3[0], _E * c1 + d3 * z3[1], _D1 + d3 * z3[2])
-    # joint 4 (α = -90°): X = c4 X3 + s4 Y3, Y = -Z3, Z = -s4 X3 + c4 Y3
-    x4 = (c4 * x3[0] + s4 * y3[0], c4 * x3[1] + s4 * y3[1], c4 * x3[2] + s4 * y3[2])
-    y4 = (-z3[0], -z3[1], -z3[2])
-    z4 = (c4 * y3[0] - s4 * x3[0], c4 * y3[1] - s4 * x3[1], c4 * y3[2] - s4 * x3[2])
-    # joint 5 (α = +90°): X = c5 X4 + s5 Y4, Y = Z4, Z = s5 X4 - c5 Y4
-    x5 = (c5 * x4[0] + s5 * y4[0], c5 * x4[1] + s5 * y4[1], c5 * x4[2] + s5 * y4[2])
-    z6 = (s5 * x4[0] - c5 * y4[0], s5 * x4[1] - c5 * y4[1], s5 * x4[2] - c5 * y4[2])
-    # joint 6 (α = 0): X = c6 X5 + s6 Y5, Y = -s6 X5 + c6 Y5 (Y5 = Z4), Z = Z5; p += d6 Z
-    x6 = (c6 * x5[0] + s6 * z4[0], c6 * x5[1] + s6 * z4[1], c6 * x5[2] + s6 * z4[2])
-    y6 = (c6 * z4[0] - s6 * x5[0], c6 * z4[1] - s6 * x5[1], c6 * z4[2] - s6 * x5[2])
-    R = (x6[0], y6[0], z6[0], x6[1], y6[1], z6[1], x6[2], y6[2], z6[2])
-    return R, (p[0] + _D6 * z6[0], p[1] + _D6 * z6[1], p[2] + _D6 * z6[2])
+    return _fk(_cos(q1), _sin(q1), _cos(q2), _sin(q2), d3, q4, q5, q6)
+
+
+def _fk(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: float,
+        q6: float) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """:func:`stanford_fk` from the cosines and sines of θ1 and θ2 (the closed form has them)."""
+    c4, s4, c5, s5 = _cos(q4), _sin(q4), _cos(q5), _sin(q5)
+    c6, s6 = _cos(q6), _sin(q6)
+    # frame 3: X3 = (s1, -c1, 0), Y3 = (c2c1, c2s1, -s2), Z3 = (s2c1, s2s1, c2), its origin
+    # (-e s1, e c1, d1) + d3 Z3
+    y3x, y3y = c2 * c1, c2 * s1
+    z3x, z3y = s2 * c1, s2 * s1
+    # joint 4 (α = -90°): X4 = c4 X3 + s4 Y3, Y4 = -Z3, Z4 = c4 Y3 - s4 X3
+    x4x, x4y, x4z = c4 * s1 + s4 * y3x, s4 * y3y - c4 * c1, -s4 * s2
+    z4x, z4y, z4z = c4 * y3x - s4 * s1, c4 * y3y + s4 * c1, -c4 * s2
+    # joint 5 (α = +90°): X5 = c5 X4 + s5 Y4, Y5 = Z4, Z5 = s5 X4 - c5 Y4
+    x5x, x5y, x5z = c5 * x4x - s5 * z3x, c5 * x4y - s5 * z3y, c5 * x4z - s5 * c2
+    zx, zy, zz = s5 * x4x + c5 * z3x, s5 * x4y + c5 * z3y, s5 * x4z + c5 * c2
+    # joint 6 (α = 0): X6 = c6 X5 + s6 Y5, Y6 = c6 Y5 - s6 X5, Z6 = Z5; the origin + d6 Z6
+    return ((c6 * x5x + s6 * z4x, c6 * z4x - s6 * x5x, zx,
+             c6 * x5y + s6 * z4y, c6 * z4y - s6 * x5y, zy,
+             c6 * x5z + s6 * z4z, c6 * z4z - s6 * x5z, zz),
+            (d3 * z3x - _E * s1 + _D6 * zx, d3 * z3y + _E * c1 + _D6 * zy,
+             _D1 + d3 * c2 + _D6 * zz))
 
 
 def dh_forward_fast(q: Sequence[float]) -> np.ndarray:
@@ -354,24 +359,176 @@ def stanford_solutions(R6: Sequence[float], o6: Sequence[float], seed: Sequence[
     return out
 
 
+_TWO_PI = 2.0 * math.pi
+_POS_TOL2 = IK_POS_TOL * IK_POS_TOL
+_ROT_F2 = _ROT_F * _ROT_F
+_LIM = 1e-10       # how far outside a limit a closed-form joint may be (then clipped to it)
+_SING = 1e-10      # sin θ5 below which the wrist is singular
+
+
+def _verified(q, R6, o6) -> bool:
+    """Whether :func:`stanford_fk` at `q` is within IK_POS_TOL and IK_ROT_TOL of (R6, o6)."""
+    return _close(stanford_fk(q), R6, o6)
+
+
+def _close(frame, R6, o6) -> bool:
+    """Whether `frame` (R row by row, p) is within IK_POS_TOL and IK_ROT_TOL of (R6, o6)
+    (compared squared: |ΔR|_F ≤ 2√2·sin(IK_ROT_TOL/2) is the angle ≤ IK_ROT_TOL)."""
+    (a0, a1, a2, a3, a4, a5, a6, a7, a8), (x, y, z) = frame
+    x, y, z = x - o6[0], y - o6[1], z - o6[2]
+    if x * x + y * y + z * z > _POS_TOL2:
+        return False
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = R6
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = (a0 - b0, a1 - b1, a2 - b2, a3 - b3, a4 - b4,
+                                          a5 - b5, a6 - b6, a7 - b7, a8 - b8)
+    return (a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3 + a4 * a4 + a5 * a5 + a6 * a6 + a7 * a7
+            + a8 * a8) <= _ROT_F2
+
+
+def _clipped(v: float, lo: float, hi: float) -> float | None:
+    """`v` clipped to [lo, hi], or None if it is more than _LIM outside."""
+    if v < lo:
+        return lo if v >= lo - _LIM else None
+    if v > hi:
+        return hi if v <= hi + _LIM else None
+    return v
+
+
+def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[float],
+                     lower: Sequence[float], upper: Sequence[float]) -> list[float] | None:
+    """The closed-form solution nearest `seed` (weighted by STANFORD_WEIGHT) that is inside
+    [lower, upper] (clipped to them) and verified by :func:`stanford_fk` within IK_POS_TOL and
+    IK_ROT_TOL of (R6 row by row, o6) in the base frame; None if there is none.  Seed, lower
+    and upper are sequences of six floats (lists are fastest).
+
+    The first of :func:`stanford_solutions` that verifies (a test checks it), on local floats:
+    the two shoulder branches first, nearest the seed first, a branch or a joint outside the
+    limits dropped as soon as it is known; the wrist of the second branch is solved only if
+    that branch can still be nearer (its shoulder and boom alone are not already farther than
+    the best of the first); and only the nearest solution is verified.  If it fails (rounding
+    near a singularity), every solution is tried in order, with Newton steps."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R6
+    pwx, pwy, pwz = o6[0] - _D6 * r02, o6[1] - _D6 * r12, o6[2] - _D6 * r22
+    rho = _hypot(pwx, pwy)
+    if rho < _E:
+        return None
+    phi = _atan2(pwy, pwx)
+    beta = math.asin(min(1.0, _E / rho))
+    l1, l2, l3, l4, l5, l6 = lower
+    u1, u2, u3, u4, u5, u6 = upper
+    s1_, s2_, s3_, s4_, s5_, s6_ = seed
+    w3 = _WEIGHT[2] * _WEIGHT[2]
+    pi = math.pi
+    # The two shoulder branches, the one whose θ1 is nearer the seed's first: a branch is
+    # dropped as soon as what is known of it is no nearer than the best solution so far (the
+    # cost only grows as joints are added), or a joint of it is more than _LIM outside its
+    # limits (one less is clipped to them).  θ1 into (-π, π] (phi ∈ [-π, π], beta ∈ [0, π/2]).
+    ta, tb = phi - beta, phi - pi + beta
+    if ta <= -pi:
+        ta += _TWO_PI
+    if tb <= -pi:
+        tb += _TWO_PI
+    best = None
+    best_cost = math.inf
+    for th1 in ((tb, ta) if (tb - s1_) ** 2 < (ta - s1_) ** 2 else (ta, tb)):
+        if th1 < l1 or th1 > u1:
+            th1 = _clipped(th1, l1, u1)
+            if th1 is None:
+                continue
+        base = (th1 - s1_) ** 2
+        if base >= best_cost:
+            continue
+        c1, s1 = _cos(th1), _sin(th1)
+        vx, vy, vz = pwx + _E * s1, pwy - _E * c1, pwz - _D1
+        d3 = _sqrt(vx * vx + vy * vy + vz * vz)
+        if d3 < 1e-9:
+            continue
+        if d3 < l3 or d3 > u3:
+            d3 = _clipped(d3, l3, u3)
+            if d3 is None:
+                continue
+        th2 = _atan2(vx * c1 + vy * s1, vz)
+        if th2 < l2 or th2 > u2:
+            th2 = _clipped(th2, l2, u2)
+            if th2 is None:
+                continue
+        base += (th2 - s2_) ** 2 + w3 * (d3 - s3_) ** 2
+        if base >= best_cost:
+            continue
+        c2, s2 = _cos(th2), _sin(th2)
+        # W = R3ᵀ·R6 = Rz(θ4)·Ry(θ5)·Rz(θ6), with R3's columns X3 = (s1, -c1, 0),
+        # Y3 = (c2c1, c2s1, -s2), Z3 = (s2c1, s2s1, c2)
+        c2c1, c2s1, s2c1, s2s1 = c2 * c1, c2 * s1, s2 * c1, s2 * s1
+        w02 = s1 * r02 - c1 * r12
+        w12 = c2c1 * r02 + c2s1 * r12 - s2 * r22
+        w22 = s2c1 * r02 + s2s1 * r12 + c2 * r22
+        s5 = _hypot(w02, w12)
+        if s5 < _SING:
+            if w22 < 0:
+                continue  # θ5 = ±180°: far outside any wrist's range
+            total = _atan2(c2c1 * r00 + c2s1 * r10 - s2 * r20, s1 * r00 - c1 * r10)
+            a = l4 if s4_ < l4 else (u4 if s4_ > u4 else s4_)
+            b = math.remainder(total / 2, _TWO_PI)
+            if b == -pi:
+                b = pi
+            wrists = []
+            for th4 in (a, b):
+                th6 = math.remainder(total - th4, _TWO_PI)
+                wrists.append((th4, 0.0, pi if th6 == -pi else th6))
+        else:
+            th5 = _atan2(s5, w22)
+            th4 = _atan2(w12, w02)
+            th6 = _atan2(s2c1 * r01 + s2s1 * r11 + c2 * r21,
+                             -(s2c1 * r00 + s2s1 * r10 + c2 * r20))
+            # the flipped wrist, its θ4 and θ6 into (-π, π]
+            wrists = ((th4, th5, th6), (th4 - pi if th4 > 0.0 else th4 + pi, -th5,
+                                         th6 - pi if th6 > 0.0 else th6 + pi))
+        for th4, th5, th6 in wrists:
+            if th4 < l4 or th4 > u4:
+                th4 = _clipped(th4, l4, u4)
+                if th4 is None:
+                    continue
+            if th5 < l5 or th5 > u5:
+                th5 = _clipped(th5, l5, u5)
+                if th5 is None:
+                    continue
+            if th6 < l6 or th6 > u6:
+                th6 = _clipped(th6, l6, u6)
+                if th6 is None:
+                    continue
+            cost = base + (th4 - s4_) ** 2 + (th5 - s5_) ** 2 + (th6 - s6_) ** 2
+            if cost < best_cost:
+                best, best_cost = (th1, th2, d3, th4, th5, th6, c1, s1, c2, s2), cost
+    if best is None:
+        return None
+    th1, th2, d3, th4, th5, th6, c1, s1, c2, s2 = best
+    if _close(_fk(c1, s1, c2, s2, d3, th4, th5, th6), R6, o6):  # = stanford_fk(q), bit for bit
+        return [th1, th2, d3, th4, th5, th6]
+    # Rounding near a singularity: every solution in order, each with a few Newton steps on
+    # the plant-equal DH frames if it does not verify as it is.
+    T = np.array(((r00, r01, r02, o6[0]), (r10, r11, r12, o6[1]), (r20, r21, r22, o6[2]),
+                  (0.0, 0.0, 0.0, 1.0)))
+    for q in stanford_solutions(R6, o6, seed, lower, upper):
+        if _verified(q, R6, o6):
+            return q
+        polished = stanford_newton(np.array(q), T)
+        if polished is not None:
+            p = polished.tolist()
+            if all(lo <= v <= hi for v, lo, hi in zip(p, lower, upper)) and _verified(p, R6, o6):
+                return p
+    return None
+
+
 def stanford_solve(target_B: np.ndarray, seed: Sequence[float], lower: Sequence[float],
                    upper: Sequence[float]) -> np.ndarray | None:
     """The closed-form solution nearest `seed` that is inside the limits and verified, by
-    :func:`stanford_fk`, within IK_POS_TOL and IK_ROT_TOL of `target_B` (base frame); None
-    if there is none (then the caller tries damped least squares).  About 20 µs."""
+    :func:`stanford_fk`, within IK_POS_TOL and IK_ROT_TOL of `target_B` (base frame, 4x4); None
+    if there is none (then the caller tries damped least squares).  :func:`stanford_nearest`
+    on numpy arguments."""
     M = target_B.tolist()
     R6 = (*M[0][:3], *M[1][:3], *M[2][:3])
     o6 = (M[0][3], M[1][3], M[2][3])
     seed, lower, upper = (v.tolist() if hasattr(v, "tolist") else list(v)
                           for v in (seed, lower, upper))
-    for q in stanford_solutions(R6, o6, seed, lower, upper):
-        ep, eo = stanford_fk_error(q, R6, o6)
-        if ep <= IK_POS_TOL and eo <= IK_ROT_TOL:
-            return np.array(q)
-        polished = stanford_newton(np.array(q), target_B)   # rounding near a singularity
-        if polished is not None and all(lo <= v <= hi for v, lo, hi in
-                                        zip(polished.tolist(), lower, upper)):
-            ep, eo = stanford_fk_error(polished.tolist(), R6, o6)
-            if ep <= IK_POS_TOL and eo <= IK_ROT_TOL:
-                return polished
-    return None
+    q = stanford_nearest(R6, o6, seed, lower, upper)
+    return None if q is None else np.array(q)

@@ -103,3 +103,127 @@ def test_solve_ik_is_verified_by_the_plant_and_nearest_the_seed(cell):
         assert np.all(sol >= lo) and np.all(sol <= hi)
         every = K.stanford_ik(X_BW @ T, seed, lo, hi)
         assert every and np.abs(sol - every[0]).max() < 1e-9    # the seed's nearest first
+
+
+def _first_verified(R6, o6, seed, lo, hi):
+    """What stanford_nearest must return: the first of stanford_solutions that verifies."""
+    for q in K.stanford_solutions(R6, o6, seed, lo, hi):
+        if K._verified(q, R6, o6):
+            return q
+    return None
+
+
+def test_the_nearest_is_the_first_solution_that_verifies(cell):
+    lo, hi = cell.joint_limits
+    lo_l, hi_l = lo.tolist(), hi.tolist()
+    rng = np.random.default_rng(12)
+    found = 0
+    for i in range(600):
+        q = rng.uniform(lo, hi)
+        if i % 4 == 1:      # joints on their limits (clipped, not dropped)
+            k = rng.integers(0, 6, 3)
+            q[k] = np.where(rng.random(3) < 0.5, lo[k], hi[k])
+        elif i % 4 == 2:    # a wrist-singular pose
+            q[4] = 0.0
+        T = K.dh_forward(q)
+        R6, o6 = T[:3, :3].ravel().tolist(), T[:3, 3].tolist()
+        seed = (rng.uniform(lo, hi) if i % 3 else np.clip(q + rng.normal(0, 0.05, 6), lo, hi))
+        ref = _first_verified(R6, o6, seed.tolist(), lo_l, hi_l)
+        new = K.stanford_nearest(R6, o6, seed.tolist(), lo_l, hi_l)
+        assert (new is None) == (ref is None)
+        if ref is not None:
+            found += 1
+            assert np.abs(np.array(new) - ref).max() < 1e-9
+            assert all(a <= v <= b for v, a, b in zip(new, lo_l, hi_l))
+            assert K._verified(new, R6, o6)
+    assert found >= 590
+    # a pose out of reach, and one whose only solutions are outside the limits
+    assert K.stanford_nearest(R6, (5.0, 5.0, 5.0), seed.tolist(), lo_l, hi_l) is None
+    T = K.dh_forward(np.array([0.3, -0.8, 0.7, 0.4, 2.5, -0.2]))     # θ5 beyond ±120°
+    R6, o6 = T[:3, :3].ravel().tolist(), T[:3, 3].tolist()
+    assert len(K.stanford_solutions(R6, o6, seed.tolist(), lo_l, hi_l, False)) == 4
+    assert K.stanford_nearest(R6, o6, seed.tolist(), lo_l, hi_l) is None
+
+
+def test_solve_ik_fast_path_is_the_general_path(cell):
+    """The float fast path of solve_ik (a float64 target and seed) gives what the general
+    path gives for the same numbers given otherwise (lists: as_pose and np.clip first)."""
+    lo, hi = cell.joint_limits
+    rng = np.random.default_rng(13)
+    for i in range(200):
+        T = cell.arm_pose(rng.uniform(lo, hi))
+        seed = rng.uniform(lo - 0.3, hi + 0.3)          # clipped to the limits by both
+        fast = cell.solve_ik(T, seed)
+        slow = cell.solve_ik(T.tolist(), seed.tolist())
+        assert np.abs(fast - slow).max() < 1e-12
+    # the current joints as the seed
+    assert np.abs(cell.solve_ik(T) - cell.solve_ik(T.tolist(), cell.q.tolist())).max() < 1e-12
+
+
+def test_solve_ik_refuses_bad_input_as_before(cell):
+    from pointing.runtime.arms.base import ArmError
+    lo, hi = cell.joint_limits
+    T = cell.arm_pose(np.clip(np.array([0.3, -0.8, 0.7, 0.4, 0.6, -0.2]), lo, hi))
+    before = cell.q
+    for seed, words in ((np.array([0.0, 0.0, math.nan, 0.0, 0.0, 0.0]), "finite numbers"),
+                        (np.zeros(5), "6 numbers, got 5"), (["a"] * 6, "6 numbers")):
+        with pytest.raises(ArmError, match=words):
+            cell.solve_ik(T, seed)
+    for bad, words in ((np.diag([2.0, 1.0, 1.0, 1.0]), "not a rigid transform"),
+                       (np.where(np.eye(4) > 0, math.inf, 0.0), "finite"),
+                       (np.vstack([T[:3], [0.0, 0.0, 0.5, 1.0]]), "bottom row")):
+        with pytest.raises(ArmError, match=words):
+            cell.solve_ik(bad)
+    # a mirror (det -1) is refused, a rotation off orthonormal by 1e-9 re-orthonormalised
+    M = T.copy()
+    M[:3, 0] *= -1
+    with pytest.raises(ArmError, match="not a rigid transform"):
+        cell.solve_ik(M)
+    off = T.copy()
+    off[0, 0] += 1e-9
+    q = cell.solve_ik(off)
+    eo, ep = K.pose_error(cell.arm_pose(q), T)
+    assert np.linalg.norm(ep) <= K.IK_POS_TOL and np.linalg.norm(eo) <= K.IK_ROT_TOL
+    assert np.array_equal(cell.q, before)
+
+
+def test_solve_ik_on_a_turned_base():
+    """A base turned about z and tilted: the fast path's world-to-base product on floats."""
+    from pointing.runtime.arms.sim import ArmSpec, SimulatedArm
+    B = np.eye(4)
+    B[:3, :3] = K.rot_axis(np.array([0.0, 0.0, 1.0]), 0.5) @ K.rot_axis(np.array([1.0, 0, 0]), 0.1)
+    B[:3, 3] = [0.6, 0.5, 0.05]
+    cell = SimulatedArm(arm=ArmSpec(base=B))
+    assert not cell._bw_translation
+    lo, hi = cell.joint_limits
+    X_BW = np.linalg.inv(cell.base_pose)
+    rng = np.random.default_rng(14)
+    for i in range(100):
+        T = cell.arm_pose(rng.uniform(lo, hi))
+        seed = rng.uniform(lo, hi)
+        sol = cell.solve_ik(T, seed)
+        eo, ep = K.pose_error(cell.arm_pose(sol), T)
+        assert np.linalg.norm(ep) <= K.IK_POS_TOL and np.linalg.norm(eo) <= K.IK_ROT_TOL
+        every = K.stanford_ik(X_BW @ T, seed, lo, hi)
+        assert every and np.abs(sol - every[0]).max() < 1e-9
+
+
+def test_a_nearest_solution_off_by_rounding_is_polished(cell):
+    """θ5 of 1e-10 (just above where the wrist counts as singular): the closed form's θ4 and
+    θ6 are 2.2e-6 rad off, the nearest solution fails verification, and Newton steps on it
+    give one that passes, still the nearest."""
+    lo, hi = cell.joint_limits
+    L, U = lo.tolist(), hi.tolist()
+    q = [-2.85781003050141, -2.3754279968030128, 0.3048, 0.5475334856655687,
+         -1.030491108235866e-10, 2.6979354353710843]
+    seed = [-0.5627340503127654, -0.7675366707946298, 0.4328765268347493, 2.1876332159136753,
+            -0.6865122879662919, 0.8704825172513413]
+    T = K.dh_forward(np.array(q))
+    R6, o6 = T[:3, :3].ravel().tolist(), T[:3, 3].tolist()
+    first = K.stanford_solutions(R6, o6, seed, L, U)[0]
+    assert not K._verified(first, R6, o6)
+    new = K.stanford_nearest(R6, o6, seed, L, U)
+    assert K._verified(new, R6, o6) and np.abs(np.array(new) - first).max() < 1e-5
+    sol = cell.solve_ik(cell.base_pose @ T, np.array(seed))
+    eo, ep = K.pose_error(cell.arm_pose(sol), cell.base_pose @ T)
+    assert np.linalg.norm(ep) <= K.IK_POS_TOL and np.linalg.norm(eo) <= K.IK_ROT_TOL

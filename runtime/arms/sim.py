@@ -41,6 +41,7 @@ __all__ = [
 
 #: The model instance name of the Stanford arm in every scene.
 ARM_MODEL = "stanford_arm"
+_F64 = np.dtype(np.float64)
 
 JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 JOINT_LABELS = ("joint 1 (θ1)", "joint 2 (θ2)", "joint 3 (d3)",
@@ -285,6 +286,11 @@ class SimulatedArm(Manipulator):
         self._X_BW = np.linalg.inv(self._X_WB)
         self._lower = np.array(plant.GetPositionLowerLimits(), dtype=float)
         self._upper = np.array(plant.GetPositionUpperLimits(), dtype=float)
+        # The same on plain floats, for the closed-form IK's fast path (solve_ik).
+        self._lower_f, self._upper_f = self._lower.tolist(), self._upper.tolist()
+        self._bw_f = [row[:] for row in self._X_BW[:3].tolist()]
+        self._bw_translation = bool(np.array_equal(self._X_BW[:3, :3], np.eye(3)))
+        self._bw_t = tuple(self._X_BW[:3, 3].tolist())
         self._nominal_tip = (self._pointer_mount[:3, :3] @ NOMINAL_TIP_OFFSET
                              + self._pointer_mount[:3, 3])
         self._tip_offset = self._nominal_tip.copy()
@@ -814,6 +820,10 @@ class SimulatedArm(Manipulator):
         random restarts.
         Accurate to 1e-6 inch and 1e-4 degree.  ArmError("unreachable: ...") otherwise.
         """
+        if self._stanford:
+            q = self._stanford_fast(target_pose, seed)
+            if q is not None:
+                return q
         target = as_pose(target_pose)
         seed = self._q if seed is None else self._joints(seed, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
@@ -848,6 +858,55 @@ class SimulatedArm(Manipulator):
                            f"{self.length_text(np.linalg.norm(ep), 3)}, "
                            f"{math.degrees(np.linalg.norm(eo)):.3g}°)", "unreachable")
         return q
+
+    def _stanford_fast(self, target_pose, seed) -> np.ndarray | None:
+        """:meth:`solve_ik`'s common case on plain floats: a float64 4x4 target already rigid
+        to 1e-12 (:func:`rigid_rows`) and a seed of six finite float64 values (or None).  The closed-form
+        solution nearest the clipped seed, verified by the DH forward kinematics (equal to the
+        plant's to 1e-12, tests/test_kinematics_fast.py); None if the arguments are of
+        another kind or there is no such solution (then :meth:`solve_ik` does it all the
+        general way, with its checks, error messages and fall-backs)."""
+        T = target_pose
+        if type(T) is not np.ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+            return None
+        if seed is None:
+            s = self._q
+        elif type(seed) is np.ndarray and seed.dtype is _F64 and seed.shape == (6,):
+            s = seed
+        else:
+            return None
+        # rigid_rows(T, 1e-12), written out (not re-orthonormalised: 1e-12 changes nothing)
+        (a, b, c, x), (d, e, f, y), (g, h, i, z), last = T.tolist()
+        if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
+                a + b + c + x + d + e + f + y + g + h + i + z):
+            return None
+        if (abs(a * a + d * d + g * g - 1.0) > 1e-12 or abs(b * b + e * e + h * h - 1.0) > 1e-12
+                or abs(c * c + f * f + i * i - 1.0) > 1e-12 or abs(a * b + d * e + g * h) > 1e-12
+                or abs(a * c + d * f + g * i) > 1e-12 or abs(b * c + e * f + h * i) > 1e-12
+                or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) <= 0.0):
+            return None
+        s1, s2, s3, s4, s5, s6 = s.tolist()
+        if not math.isfinite(s1 + s2 + s3 + s4 + s5 + s6):
+            return None
+        lower, upper = self._lower_f, self._upper_f
+        l1, l2, l3, l4, l5, l6 = lower
+        u1, u2, u3, u4, u5, u6 = upper
+        s = [l1 if s1 < l1 else (u1 if s1 > u1 else s1), l2 if s2 < l2 else (u2 if s2 > u2 else s2),
+             l3 if s3 < l3 else (u3 if s3 > u3 else s3), l4 if s4 < l4 else (u4 if s4 > u4 else s4),
+             l5 if s5 < l5 else (u5 if s5 > u5 else s5), l6 if s6 < l6 else (u6 if s6 > u6 else s6)]
+        if self._bw_translation:   # X_BW @ target, multiplied out (exact: its R is I)
+            X, Y, Z = self._bw_t
+            R6 = (a, b, c, d, e, f, g, h, i)
+            o6 = (x + X, y + Y, z + Z)
+        else:
+            (A, B, C, X), (D, E, F, Y), (G, H, I, Z) = self._bw_f
+            R6 = (A * a + B * d + C * g, A * b + B * e + C * h, A * c + B * f + C * i,
+                  D * a + E * d + F * g, D * b + E * e + F * h, D * c + E * f + F * i,
+                  G * a + H * d + I * g, G * b + H * e + I * h, G * c + H * f + I * i)
+            o6 = (A * x + B * y + C * z + X, D * x + E * y + F * z + Y,
+                  G * x + H * y + I * z + Z)
+        q = K.stanford_nearest(R6, o6, s, lower, upper)
+        return None if q is None else np.array(q)
 
     def _analytic(self, target: np.ndarray, seed: np.ndarray,
                   with_limits: bool = True) -> list[np.ndarray]:
