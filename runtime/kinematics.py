@@ -286,6 +286,47 @@ def _fk(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: fl
              _D1 + d3 * c2 + _D6 * zz))
 
 
+def _fk_close(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: float,
+              q6: float, R6, o6) -> bool:
+    """``_close(_fk(c1, s1, c2, s2, d3, q4, q5, q6), R6, o6)`` written out without its tuples:
+    the verification of every closed-form answer.  The same arithmetic in the same order as
+    :func:`_fk` and :func:`_close`, so the same floats and the same verdict (a test checks
+    it)."""
+    c4, s4, c5, s5 = _cos(q4), _sin(q4), _cos(q5), _sin(q5)
+    c6, s6 = _cos(q6), _sin(q6)
+    y3x, y3y = c2 * c1, c2 * s1
+    z3x, z3y = s2 * c1, s2 * s1
+    x4x, x4y, x4z = c4 * s1 + s4 * y3x, s4 * y3y - c4 * c1, -s4 * s2
+    z4x, z4y, z4z = c4 * y3x - s4 * s1, c4 * y3y + s4 * c1, -c4 * s2
+    x5x, x5y, x5z = c5 * x4x - s5 * z3x, c5 * x4y - s5 * z3y, c5 * x4z - s5 * c2
+    zx, zy, zz = s5 * x4x + c5 * z3x, s5 * x4y + c5 * z3y, s5 * x4z + c5 * c2
+    x = d3 * z3x - _E * s1 + _D6 * zx - o6[0]
+    y = d3 * z3y + _E * c1 + _D6 * zy - o6[1]
+    z = _D1 + d3 * c2 + _D6 * zz - o6[2]
+    if x * x + y * y + z * z > _POS_TOL2:
+        return False
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R6
+    e = c6 * x5x + s6 * z4x - r00
+    f = e * e
+    e = c6 * z4x - s6 * x5x - r01
+    f += e * e
+    e = zx - r02
+    f += e * e
+    e = c6 * x5y + s6 * z4y - r10
+    f += e * e
+    e = c6 * z4y - s6 * x5y - r11
+    f += e * e
+    e = zy - r12
+    f += e * e
+    e = c6 * x5z + s6 * z4z - r20
+    f += e * e
+    e = c6 * z4z - s6 * x5z - r21
+    f += e * e
+    e = zz - r22
+    f += e * e
+    return f <= _ROT_F2
+
+
 def dh_forward_fast(q: Sequence[float]) -> np.ndarray:
     """:func:`dh_forward` from :func:`stanford_fk` (a 4x4 array)."""
     R, p = stanford_fk(q)
@@ -396,12 +437,14 @@ def _clipped(v: float, lo: float, hi: float) -> float | None:
 
 def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[float],
                      lower: Sequence[float], upper: Sequence[float]) -> list[float] | None:
-    """The closed-form solution nearest `seed` (weighted by STANFORD_WEIGHT) that is inside
-    [lower, upper] (clipped to them) and verified by :func:`stanford_fk` within IK_POS_TOL and
-    IK_ROT_TOL of (R6 row by row, o6) in the base frame; None if there is none.  Seed, lower
-    and upper are sequences of six floats (lists are fastest).
+    """The closed-form solution nearest `seed` clipped to [lower, upper] (weighted by
+    STANFORD_WEIGHT) that is inside [lower, upper] (clipped to them) and verified by
+    :func:`stanford_fk` within IK_POS_TOL and IK_ROT_TOL of (R6 row by row, o6) in the base
+    frame; None if there is none.  Seed, lower and upper are sequences of six floats (lists
+    are fastest).
 
-    The first of :func:`stanford_solutions` that verifies (a test checks it), on local floats:
+    The first of :func:`stanford_solutions` (given the clipped seed) that verifies (a test
+    checks it), on local floats:
     the two shoulder branches first, nearest the seed first, a branch or a joint outside the
     limits dropped as soon as it is known; the wrist of the second branch is solved only if
     that branch can still be nearer (its shoulder and boom alone are not already farther than
@@ -417,6 +460,13 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
     l1, l2, l3, l4, l5, l6 = lower
     u1, u2, u3, u4, u5, u6 = upper
     s1_, s2_, s3_, s4_, s5_, s6_ = seed
+    # the seed clipped to the limits
+    s1_ = l1 if s1_ < l1 else (u1 if s1_ > u1 else s1_)
+    s2_ = l2 if s2_ < l2 else (u2 if s2_ > u2 else s2_)
+    s3_ = l3 if s3_ < l3 else (u3 if s3_ > u3 else s3_)
+    s4_ = l4 if s4_ < l4 else (u4 if s4_ > u4 else s4_)
+    s5_ = l5 if s5_ < l5 else (u5 if s5_ > u5 else s5_)
+    s6_ = l6 if s6_ < l6 else (u6 if s6_ > u6 else s6_)
     w3 = _WEIGHT[2] * _WEIGHT[2]
     pi = math.pi
     # The two shoulder branches, the one whose θ1 is nearer the seed's first: a branch is
@@ -430,12 +480,14 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
         tb += _TWO_PI
     best = None
     best_cost = math.inf
-    for th1 in ((tb, ta) if (tb - s1_) ** 2 < (ta - s1_) ** 2 else (ta, tb)):
+    da, db = ta - s1_, tb - s1_
+    for th1 in ((tb, ta) if db * db < da * da else (ta, tb)):
         if th1 < l1 or th1 > u1:
             th1 = _clipped(th1, l1, u1)
             if th1 is None:
                 continue
-        base = (th1 - s1_) ** 2
+        da = th1 - s1_
+        base = da * da
         if base >= best_cost:
             continue
         c1, s1 = _cos(th1), _sin(th1)
@@ -452,7 +504,8 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
             th2 = _clipped(th2, l2, u2)
             if th2 is None:
                 continue
-        base += (th2 - s2_) ** 2 + w3 * (d3 - s3_) ** 2
+        da, db = th2 - s2_, d3 - s3_
+        base += da * da + w3 * db * db
         if base >= best_cost:
             continue
         c2, s2 = _cos(th2), _sin(th2)
@@ -467,7 +520,7 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
             if w22 < 0:
                 continue  # θ5 = ±180°: far outside any wrist's range
             total = _atan2(c2c1 * r00 + c2s1 * r10 - s2 * r20, s1 * r00 - c1 * r10)
-            a = l4 if s4_ < l4 else (u4 if s4_ > u4 else s4_)
+            a = s4_
             b = math.remainder(total / 2, _TWO_PI)
             if b == -pi:
                 b = pi
@@ -496,18 +549,20 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
                 th6 = _clipped(th6, l6, u6)
                 if th6 is None:
                     continue
-            cost = base + (th4 - s4_) ** 2 + (th5 - s5_) ** 2 + (th6 - s6_) ** 2
+            da, db, dc = th4 - s4_, th5 - s5_, th6 - s6_
+            cost = base + da * da + db * db + dc * dc
             if cost < best_cost:
                 best, best_cost = (th1, th2, d3, th4, th5, th6, c1, s1, c2, s2), cost
     if best is None:
         return None
     th1, th2, d3, th4, th5, th6, c1, s1, c2, s2 = best
-    if _close(_fk(c1, s1, c2, s2, d3, th4, th5, th6), R6, o6):  # = stanford_fk(q), bit for bit
+    if _fk_close(c1, s1, c2, s2, d3, th4, th5, th6, R6, o6):  # by stanford_fk(q), bit for bit
         return [th1, th2, d3, th4, th5, th6]
     # Rounding near a singularity: every solution in order, each with a few Newton steps on
     # the plant-equal DH frames if it does not verify as it is.
     T = np.array(((r00, r01, r02, o6[0]), (r10, r11, r12, o6[1]), (r20, r21, r22, o6[2]),
                   (0.0, 0.0, 0.0, 1.0)))
+    seed = [s1_, s2_, s3_, s4_, s5_, s6_]
     for q in stanford_solutions(R6, o6, seed, lower, upper):
         if _verified(q, R6, o6):
             return q

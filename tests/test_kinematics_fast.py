@@ -156,6 +156,11 @@ def test_solve_ik_fast_path_is_the_general_path(cell):
         fast = cell.solve_ik(T, seed)
         slow = cell.solve_ik(T.tolist(), seed.tolist())
         assert np.abs(fast - slow).max() < 1e-12
+    # an array whose float64 dtype is not numpy's own instance (unpickled) is taken as fast
+    import pickle
+    T2, seed2 = pickle.loads(pickle.dumps((T, seed)))
+    assert T2.dtype is not T.dtype and cell._stanford_fast(T2, seed2) is not None
+    assert np.array_equal(cell.solve_ik(T2, seed2), cell.solve_ik(T, seed))
     # the current joints as the seed
     assert np.abs(cell.solve_ik(T) - cell.solve_ik(T.tolist(), cell.q.tolist())).max() < 1e-12
 
@@ -227,3 +232,26 @@ def test_a_nearest_solution_off_by_rounding_is_polished(cell):
     sol = cell.solve_ik(cell.base_pose @ T, np.array(seed))
     eo, ep = K.pose_error(cell.arm_pose(sol), cell.base_pose @ T)
     assert np.linalg.norm(ep) <= K.IK_POS_TOL and np.linalg.norm(eo) <= K.IK_ROT_TOL
+
+
+def test_the_written_out_verification_is_the_fk_and_its_check():
+    """_fk_close (the verification of every closed-form answer) gives the verdict of
+    _close(_fk(...)) (stanford_fk and its comparison), also at the edge of the tolerance."""
+    rng = np.random.default_rng(15)
+    seen = {True: 0, False: 0}
+    for i in range(3000):
+        q = rng.uniform(-3, 3, 6)
+        q[2] = rng.uniform(0.3, 1.3)
+        T = K.dh_forward(q)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        # turns and shifts about the tolerances (1e-4°, 2.54e-8 m), either side of them
+        R = K.rot_axis(axis, K.IK_ROT_TOL * rng.uniform(0.5, 1.5) * (i % 2)) @ T[:3, :3]
+        p = T[:3, 3] + rng.normal(size=3) * K.IK_POS_TOL * rng.uniform(0, 1.0) * (i % 3 != 0)
+        R6, o6 = R.ravel().tolist(), p.tolist()
+        c1, s1, c2, s2 = math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1])
+        ref = K._close(K._fk(c1, s1, c2, s2, *q[2:].tolist()), R6, o6)
+        assert K._fk_close(c1, s1, c2, s2, *q[2:].tolist(), R6, o6) is ref
+        assert K._verified(q.tolist(), R6, o6) is ref
+        seen[ref] += 1
+    assert min(seen.values()) > 500

@@ -34,8 +34,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose",
-           "rigid_rows"]
+__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose"]
 
 
 class ArmError(Exception):
@@ -66,34 +65,19 @@ def as_vector(value, n: int, what: str) -> np.ndarray:
     return v
 
 
-def rigid_rows(value, tol: float = 4e-16) -> list[list[float]] | None:
-    """The rows of `value` as lists of floats if it is a finite float64 4x4 numpy array with
-    bottom row 0 0 0 1 whose rotation is proper and orthonormal to `tol` (every entry of
-    RᵀR − I; by default to rounding), else None (then :func:`as_pose` checks it, or
-    re-orthonormalises it, the slow way)."""
-    if type(value) is not np.ndarray or value.shape != (4, 4) or value.dtype != np.float64:
-        return None
-    m = value.tolist()
-    if m[3] != [0.0, 0.0, 0.0, 1.0]:
-        return None
-    (a, b, c, x), (d, e, f, y), (g, h, i, z) = m[0], m[1], m[2]
-    # One sum is finite only if every term is (an overflow of finite terms is only refused).
-    if not math.isfinite(a + b + c + x + d + e + f + y + g + h + i + z):
-        return None
-    off = max(abs(a * a + d * d + g * g - 1.0), abs(b * b + e * e + h * h - 1.0),
-              abs(c * c + f * f + i * i - 1.0), abs(a * b + d * e + g * h),
-              abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
-    if off <= tol and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0:
-        return m
-    return None
-
-
 def as_pose(value, what: str = "the target pose") -> np.ndarray:
     """A checked 4x4 rigid transform (rotation re-orthonormalised if it is off by < 1e-6)."""
-    if rigid_rows(value) is not None:
+    if type(value) is np.ndarray and value.shape == (4, 4) and value.dtype == np.float64:
         # The common case, on plain floats (4 µs instead of 20): a pose that is already
         # rigid to rounding is returned as it is (a copy).
-        return value.copy()
+        m = value.tolist()
+        if m[3] == [0.0, 0.0, 0.0, 1.0] and all(map(math.isfinite, m[0] + m[1] + m[2])):
+            (a, b, c, _), (d, e, f, _), (g, h, i, _) = m[0], m[1], m[2]
+            off = max(abs(a * a + d * d + g * g - 1.0), abs(b * b + e * e + h * h - 1.0),
+                      abs(c * c + f * f + i * i - 1.0), abs(a * b + d * e + g * h),
+                      abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
+            if off <= 4e-16 and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0:
+                return value.copy()
     try:
         T = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -860,40 +860,45 @@ class SimulatedArm(Manipulator):
         return q
 
     def _stanford_fast(self, target_pose, seed) -> np.ndarray | None:
-        """:meth:`solve_ik`'s common case on plain floats: a float64 4x4 target already rigid
-        to 1e-12 (:func:`rigid_rows`) and a seed of six finite float64 values (or None).  The closed-form
-        solution nearest the clipped seed, verified by the DH forward kinematics (equal to the
-        plant's to 1e-12, tests/test_kinematics_fast.py); None if the arguments are of
-        another kind or there is no such solution (then :meth:`solve_ik` does it all the
-        general way, with its checks, error messages and fall-backs)."""
+        """:meth:`solve_ik`'s common case on plain floats: a finite float64 4x4 target whose
+        rotation is proper and orthonormal to 1e-12, and a seed of six finite float64 values
+        (or None).  The closed-form solution nearest the clipped seed, verified by the DH
+        forward kinematics (equal to the plant's to 1e-12, tests/test_kinematics_fast.py);
+        None if the arguments are of another kind or there is no such solution (then
+        :meth:`solve_ik` does it all the general way, with its checks, error messages and
+        fall-backs)."""
         T = target_pose
-        if type(T) is not np.ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+        # (a float64 dtype is most often numpy's own instance: `is` first, then `==`)
+        if (type(T) is not np.ndarray or (T.dtype is not _F64 and T.dtype != _F64)
+                or T.shape != (4, 4)):
             return None
         if seed is None:
             s = self._q
-        elif type(seed) is np.ndarray and seed.dtype is _F64 and seed.shape == (6,):
+        elif (type(seed) is np.ndarray and (seed.dtype is _F64 or seed.dtype == _F64)
+              and seed.shape == (6,)):
             s = seed
         else:
             return None
-        # rigid_rows(T, 1e-12), written out (not re-orthonormalised: 1e-12 changes nothing)
+        # (not re-orthonormalised as in as_pose: 1e-12 changes nothing that counts)
         (a, b, c, x), (d, e, f, y), (g, h, i, z), last = T.tolist()
         if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
                 a + b + c + x + d + e + f + y + g + h + i + z):
             return None
-        if (abs(a * a + d * d + g * g - 1.0) > 1e-12 or abs(b * b + e * e + h * h - 1.0) > 1e-12
-                or abs(c * c + f * f + i * i - 1.0) > 1e-12 or abs(a * b + d * e + g * h) > 1e-12
-                or abs(a * c + d * f + g * i) > 1e-12 or abs(b * c + e * f + h * i) > 1e-12
+        # RᵀR − I (symmetric): the sum of the squares of its nine entries ≤ 1e-24, so each is
+        # ≤ 1e-12; and det R > 0
+        u = a * a + d * d + g * g - 1.0
+        v = b * b + e * e + h * h - 1.0
+        w = c * c + f * f + i * i - 1.0
+        off = u * u + v * v + w * w
+        u = a * b + d * e + g * h
+        v = a * c + d * f + g * i
+        w = b * c + e * f + h * i
+        if (off + 2.0 * (u * u + v * v + w * w) > 1e-24
                 or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) <= 0.0):
             return None
-        s1, s2, s3, s4, s5, s6 = s.tolist()
-        if not math.isfinite(s1 + s2 + s3 + s4 + s5 + s6):
+        s = s.tolist()   # (stanford_nearest clips it to the limits)
+        if not math.isfinite(s[0] + s[1] + s[2] + s[3] + s[4] + s[5]):
             return None
-        lower, upper = self._lower_f, self._upper_f
-        l1, l2, l3, l4, l5, l6 = lower
-        u1, u2, u3, u4, u5, u6 = upper
-        s = [l1 if s1 < l1 else (u1 if s1 > u1 else s1), l2 if s2 < l2 else (u2 if s2 > u2 else s2),
-             l3 if s3 < l3 else (u3 if s3 > u3 else s3), l4 if s4 < l4 else (u4 if s4 > u4 else s4),
-             l5 if s5 < l5 else (u5 if s5 > u5 else s5), l6 if s6 < l6 else (u6 if s6 > u6 else s6)]
         if self._bw_translation:   # X_BW @ target, multiplied out (exact: its R is I)
             X, Y, Z = self._bw_t
             R6 = (a, b, c, d, e, f, g, h, i)
@@ -905,7 +910,7 @@ class SimulatedArm(Manipulator):
                   G * a + H * d + I * g, G * b + H * e + I * h, G * c + H * f + I * i)
             o6 = (A * x + B * y + C * z + X, D * x + E * y + F * z + Y,
                   G * x + H * y + I * z + Z)
-        q = K.stanford_nearest(R6, o6, s, lower, upper)
+        q = K.stanford_nearest(R6, o6, s, self._lower_f, self._upper_f)
         return None if q is None else np.array(q)
 
     def _analytic(self, target: np.ndarray, seed: np.ndarray,
