@@ -286,11 +286,12 @@ def _fk(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: fl
              _D1 + d3 * c2 + _D6 * zz))
 
 
-def _fk_close(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: float,
-              q6: float, R6, o6) -> bool:
-    """``_close(_fk(c1, s1, c2, s2, d3, q4, q5, q6), R6, o6)`` written out without its tuples:
-    the verification of every closed-form answer.  The same arithmetic in the same order as
-    :func:`_fk` and :func:`_close`, so the same floats and the same verdict (a test checks
+def _fk_residual(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, q5: float,
+                 q6: float, R6, o6) -> float:
+    """The verification of every closed-form answer: |R − R6|²_F of :func:`_fk`'s frame
+    (R, p) if |p − o6| is within IK_POS_TOL, else inf; ``_close(_fk(...), R6, o6)`` is
+    ``_fk_residual(...) <= _ROT_F2``.  Written out without the tuples, with the arithmetic of
+    :func:`_fk` and :func:`_close` in the same order, so the same floats (a test checks
     it)."""
     c4, s4, c5, s5 = _cos(q4), _sin(q4), _cos(q5), _sin(q5)
     c6, s6 = _cos(q6), _sin(q6)
@@ -304,7 +305,7 @@ def _fk_close(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, 
     y = d3 * z3y + _E * c1 + _D6 * zy - o6[1]
     z = _D1 + d3 * c2 + _D6 * zz - o6[2]
     if x * x + y * y + z * z > _POS_TOL2:
-        return False
+        return math.inf
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = R6
     e = c6 * x5x + s6 * z4x - r00
     f = e * e
@@ -324,7 +325,7 @@ def _fk_close(c1: float, s1: float, c2: float, s2: float, d3: float, q4: float, 
     f += e * e
     e = zz - r22
     f += e * e
-    return f <= _ROT_F2
+    return f
 
 
 def dh_forward_fast(q: Sequence[float]) -> np.ndarray:
@@ -403,6 +404,11 @@ def stanford_solutions(R6: Sequence[float], o6: Sequence[float], seed: Sequence[
 _TWO_PI = 2.0 * math.pi
 _POS_TOL2 = IK_POS_TOL * IK_POS_TOL
 _ROT_F2 = _ROT_F * _ROT_F
+# |R − R6|_F of at most 4e-13 from the FK's R (orthonormal to ~1e-15) puts every entry of
+# R6ᵀR6 − I within 2·4e-13 + (4e-13)² + 1e-15 < 1e-12 of 0, and det R6 near 1: R6 is then a
+# rotation to 1e-12 (see stanford_nearest's `rigid`).
+_RIGID_F2 = 4e-13 * 4e-13
+_W3 = _WEIGHT[2] * _WEIGHT[2]
 _LIM = 1e-10       # how far outside a limit a closed-form joint may be (then clipped to it)
 _SING = 1e-10      # sin θ5 below which the wrist is singular
 
@@ -436,7 +442,8 @@ def _clipped(v: float, lo: float, hi: float) -> float | None:
 
 
 def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[float],
-                     lower: Sequence[float], upper: Sequence[float]) -> list[float] | None:
+                     lower: Sequence[float], upper: Sequence[float],
+                     rigid: bool = False) -> list[float] | None:
     """The closed-form solution nearest `seed` clipped to [lower, upper] (weighted by
     STANFORD_WEIGHT) that is inside [lower, upper] (clipped to them) and verified by
     :func:`stanford_fk` within IK_POS_TOL and IK_ROT_TOL of (R6 row by row, o6) in the base
@@ -449,7 +456,11 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
     limits dropped as soon as it is known; the wrist of the second branch is solved only if
     that branch can still be nearer (its shoulder and boom alone are not already farther than
     the best of the first); and only the nearest solution is verified.  If it fails (rounding
-    near a singularity), every solution is tried in order, with Newton steps."""
+    near a singularity), every solution is tried in order, with Newton steps.
+
+    With `rigid`, R6 need not have been checked to be a rotation (only to be finite): the
+    nearest solution is returned only if its FK matches R6 to 4e-13 (|ΔR|_F), which proves R6
+    a rotation to 1e-12 (each entry of R6ᵀR6 − I); else None, and nothing else is tried."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = R6
     pwx, pwy, pwz = o6[0] - _D6 * r02, o6[1] - _D6 * r12, o6[2] - _D6 * r22
     rho = _hypot(pwx, pwy)
@@ -467,7 +478,6 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
     s4_ = l4 if s4_ < l4 else (u4 if s4_ > u4 else s4_)
     s5_ = l5 if s5_ < l5 else (u5 if s5_ > u5 else s5_)
     s6_ = l6 if s6_ < l6 else (u6 if s6_ > u6 else s6_)
-    w3 = _WEIGHT[2] * _WEIGHT[2]
     pi = math.pi
     # The two shoulder branches, the one whose θ1 is nearer the seed's first: a branch is
     # dropped as soon as what is known of it is no nearer than the best solution so far (the
@@ -505,7 +515,7 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
             if th2 is None:
                 continue
         da, db = th2 - s2_, d3 - s3_
-        base += da * da + w3 * db * db
+        base += da * da + _W3 * db * db
         if base >= best_cost:
             continue
         c2, s2 = _cos(th2), _sin(th2)
@@ -556,8 +566,11 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
     if best is None:
         return None
     th1, th2, d3, th4, th5, th6, c1, s1, c2, s2 = best
-    if _fk_close(c1, s1, c2, s2, d3, th4, th5, th6, R6, o6):  # by stanford_fk(q), bit for bit
+    f = _fk_residual(c1, s1, c2, s2, d3, th4, th5, th6, R6, o6)   # stanford_fk's, bit for bit
+    if f <= (_RIGID_F2 if rigid else _ROT_F2):
         return [th1, th2, d3, th4, th5, th6]
+    if rigid:
+        return None
     # Rounding near a singularity: every solution in order, each with a few Newton steps on
     # the plant-equal DH frames if it does not verify as it is.
     T = np.array(((r00, r01, r02, o6[0]), (r10, r11, r12, o6[1]), (r20, r21, r22, o6[2]),

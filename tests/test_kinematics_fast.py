@@ -186,10 +186,46 @@ def test_solve_ik_refuses_bad_input_as_before(cell):
         cell.solve_ik(M)
     off = T.copy()
     off[0, 0] += 1e-9
+    assert cell._stanford_fast(off, None) is None      # not proved rigid: the general way
     q = cell.solve_ik(off)
     eo, ep = K.pose_error(cell.arm_pose(q), T)
     assert np.linalg.norm(ep) <= K.IK_POS_TOL and np.linalg.norm(eo) <= K.IK_ROT_TOL
+    # finite garbage goes the general way too, to its error, whatever the closed form made
+    # of it
+    rng = np.random.default_rng(16)
+    for scale in (1e-3, 1.0, 1e3, 1e150, 1e300):
+        for _ in range(20):
+            G = np.vstack([rng.normal(0, scale, (3, 4)), [0.0, 0.0, 0.0, 1.0]])
+            assert cell._stanford_fast(G, None) is None
+            if scale < 1e300:      # (as_pose's RᵀR overflows, with a numpy warning, beyond)
+                with pytest.raises(ArmError, match="not a rigid transform"):
+                    cell.solve_ik(G)
     assert np.array_equal(cell.q, before)
+
+
+def test_the_rigid_verification(cell):
+    """stanford_nearest(..., rigid=True) returns the nearest solution only when its FK
+    matches the rotation to 4e-13, which proves it a rotation to 1e-12; not otherwise."""
+    lo, hi = cell.joint_limits
+    L, U = lo.tolist(), hi.tolist()
+    rng = np.random.default_rng(17)
+    for _ in range(200):
+        q = rng.uniform(lo, hi)
+        T = K.dh_forward(q)
+        R6, o6 = T[:3, :3].ravel().tolist(), T[:3, 3].tolist()
+        seed = rng.uniform(lo, hi).tolist()
+        loose = K.stanford_nearest(R6, o6, seed, L, U)
+        assert K.stanford_nearest(R6, o6, seed, L, U, rigid=True) == loose
+        for eps in (1e-11, 1e-9):      # skewed: the same nearest solution loosely, not rigidly
+            M = T[:3, :3].copy()
+            M[rng.integers(0, 3), rng.integers(0, 3)] += eps
+            Rs = M.ravel().tolist()
+            assert K.stanford_nearest(Rs, o6, seed, L, U, rigid=True) is None
+            assert np.abs(np.array(K.stanford_nearest(Rs, o6, seed, L, U)) - loose).max() < 1e-6
+        # and the proof holds: the rotations it accepts are rigid to 1e-12
+        M = T[:3, :3] + rng.normal(0, 1e-14, (3, 3))
+        if K.stanford_nearest(M.ravel().tolist(), o6, seed, L, U, rigid=True) is not None:
+            assert np.abs(M.T @ M - np.eye(3)).max() <= 1e-12
 
 
 def test_solve_ik_on_a_turned_base():
@@ -235,7 +271,7 @@ def test_a_nearest_solution_off_by_rounding_is_polished(cell):
 
 
 def test_the_written_out_verification_is_the_fk_and_its_check():
-    """_fk_close (the verification of every closed-form answer) gives the verdict of
+    """_fk_residual (the verification of every closed-form answer) gives the verdict of
     _close(_fk(...)) (stanford_fk and its comparison), also at the edge of the tolerance."""
     rng = np.random.default_rng(15)
     seen = {True: 0, False: 0}
@@ -251,7 +287,7 @@ def test_the_written_out_verification_is_the_fk_and_its_check():
         R6, o6 = R.ravel().tolist(), p.tolist()
         c1, s1, c2, s2 = math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1])
         ref = K._close(K._fk(c1, s1, c2, s2, *q[2:].tolist()), R6, o6)
-        assert K._fk_close(c1, s1, c2, s2, *q[2:].tolist(), R6, o6) is ref
+        assert (K._fk_residual(c1, s1, c2, s2, *q[2:].tolist(), R6, o6) <= K._ROT_F2) is ref
         assert K._verified(q.tolist(), R6, o6) is ref
         seen[ref] += 1
     assert min(seen.values()) > 500

@@ -860,13 +860,13 @@ class SimulatedArm(Manipulator):
         return q
 
     def _stanford_fast(self, target_pose, seed) -> np.ndarray | None:
-        """:meth:`solve_ik`'s common case on plain floats: a finite float64 4x4 target whose
-        rotation is proper and orthonormal to 1e-12, and a seed of six finite float64 values
-        (or None).  The closed-form solution nearest the clipped seed, verified by the DH
-        forward kinematics (equal to the plant's to 1e-12, tests/test_kinematics_fast.py);
-        None if the arguments are of another kind or there is no such solution (then
-        :meth:`solve_ik` does it all the general way, with its checks, error messages and
-        fall-backs)."""
+        """:meth:`solve_ik`'s common case on plain floats: a finite float64 4x4 target with
+        bottom row 0 0 0 1, and a seed of six finite float64 values (or None).  The
+        closed-form solution nearest the clipped seed, verified by the DH forward kinematics
+        (equal to the plant's to 1e-12, tests/test_kinematics_fast.py); None if the arguments
+        are of another kind, or the target is not proved a rotation by that verification, or
+        there is no such solution (then :meth:`solve_ik` does it all the general way, with
+        its checks, error messages and fall-backs)."""
         T = target_pose
         # (a float64 dtype is most often numpy's own instance: `is` first, then `==`)
         if (type(T) is not np.ndarray or (T.dtype is not _F64 and T.dtype != _F64)
@@ -879,25 +879,13 @@ class SimulatedArm(Manipulator):
             s = seed
         else:
             return None
-        # (not re-orthonormalised as in as_pose: 1e-12 changes nothing that counts)
         (a, b, c, x), (d, e, f, y), (g, h, i, z), last = T.tolist()
-        if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
-                a + b + c + x + d + e + f + y + g + h + i + z):
-            return None
-        # RᵀR − I (symmetric): the sum of the squares of its nine entries ≤ 1e-24, so each is
-        # ≤ 1e-12; and det R > 0
-        u = a * a + d * d + g * g - 1.0
-        v = b * b + e * e + h * h - 1.0
-        w = c * c + f * f + i * i - 1.0
-        off = u * u + v * v + w * w
-        u = a * b + d * e + g * h
-        v = a * c + d * f + g * i
-        w = b * c + e * f + h * i
-        if (off + 2.0 * (u * u + v * v + w * w) > 1e-24
-                or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) <= 0.0):
-            return None
         s = s.tolist()   # (stanford_nearest clips it to the limits)
-        if not math.isfinite(s[0] + s[1] + s[2] + s[3] + s[4] + s[5]):
+        # One sum is finite only if every term is (an overflow of finite terms only sends the
+        # call the general way).
+        if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
+                a + b + c + x + d + e + f + y + g + h + i + z + s[0] + s[1] + s[2] + s[3] + s[4]
+                + s[5]):
             return None
         if self._bw_translation:   # X_BW @ target, multiplied out (exact: its R is I)
             X, Y, Z = self._bw_t
@@ -910,7 +898,10 @@ class SimulatedArm(Manipulator):
                   G * a + H * d + I * g, G * b + H * e + I * h, G * c + H * f + I * i)
             o6 = (A * x + B * y + C * z + X, D * x + E * y + F * z + Y,
                   G * x + H * y + I * z + Z)
-        q = K.stanford_nearest(R6, o6, s, self._lower_f, self._upper_f)
+        # `rigid`: the answer only if its FK matches the target so closely (4e-13) that the
+        # target is proved a rotation to 1e-12, as as_pose would find it; else the general way
+        # (as_pose's checks and its error messages, re-orthonormalising, the fall-backs).
+        q = K.stanford_nearest(R6, o6, s, self._lower_f, self._upper_f, True)
         return None if q is None else np.array(q)
 
     def _analytic(self, target: np.ndarray, seed: np.ndarray,
