@@ -551,6 +551,10 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
                 th4 = _clipped(th4, l4, u4)
                 if th4 is None:
                     continue
+            da = th4 - s4_
+            cost = base + da * da
+            if cost >= best_cost:
+                continue
             if th5 < l5 or th5 > u5:
                 th5 = _clipped(th5, l5, u5)
                 if th5 is None:
@@ -559,8 +563,9 @@ def stanford_nearest(R6: Sequence[float], o6: Sequence[float], seed: Sequence[fl
                 th6 = _clipped(th6, l6, u6)
                 if th6 is None:
                     continue
-            da, db, dc = th4 - s4_, th5 - s5_, th6 - s6_
-            cost = base + da * da + db * db + dc * dc
+            db, dc = th5 - s5_, th6 - s6_
+            cost += db * db
+            cost += dc * dc
             if cost < best_cost:
                 best, best_cost = (th1, th2, d3, th4, th5, th6, c1, s1, c2, s2), cost
     if best is None:

@@ -884,8 +884,7 @@ class SimulatedArm(Manipulator):
         # One sum is finite only if every term is (an overflow of finite terms only sends the
         # call the general way).
         if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
-                a + b + c + x + d + e + f + y + g + h + i + z + s[0] + s[1] + s[2] + s[3] + s[4]
-                + s[5]):
+                a + b + c + x + d + e + f + y + g + h + i + z + sum(s)):
             return None
         if self._bw_translation:   # X_BW @ target, multiplied out (exact: its R is I)
             X, Y, Z = self._bw_t
