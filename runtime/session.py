@@ -47,7 +47,8 @@ CURSOR_DEPTH = 4
 STACK_DEPTH = {"A": 100, "B": 100, "O": 10}
 
 
-_METHOD: dict[type, str] = {}   # statement class -> the name of the method that runs it
+_EXPANDS = frozenset((A.MacroCall, A.MacroDef, A.Use))   # what Expander.expand changes
+_METHOD: dict[tuple, Callable] = {}   # (session class, statement class) -> the method that runs it
 
 
 class NoArm:
@@ -69,17 +70,11 @@ class HandAction:
     q: np.ndarray | None = None          # joints, SI
 
 
-@dataclass
-class _Snapshot:
-    cursors: dict
-    stacks: dict
-    defaults: Defaults
-    units: str
-    noise_m: float
-    seed: int
-    speed: float
-    queue: list
-    dirty: bool
+class _Snapshot(tuple):
+    """What a statement may change besides the tree (which has its undo log): the cursors and
+    stacks (their names and contents, as tuples: cheaper to take than lists, and a statement
+    almost never fails), the defaults, the settings, the queue and the dirty flag."""
+    __slots__ = ()
 
 
 class Session:
@@ -116,7 +111,9 @@ class Session:
         self.noise_m = 0.0
         self.seed = 0
         self.speed = A.SPEED_DEFAULT   # set speed: computer-made motions, a fraction of the maximum
-        self._rng = np.random.default_rng(0)
+        # The generator is made when first used (numpy.random costs ~20 ms to import, and a
+        # session that never draws never needs it): the same as default_rng(0) made here.
+        self._rng: np.random.Generator | None = None
         self._rng_saved: tuple | None = None   # (generator, its state) when first used in a statement
         self._in_statement = False
         self.queue: list[HandAction] = []
@@ -194,6 +191,8 @@ class Session:
         """The session's random generator (the simulated person's pointing noise).  Inside a
         statement, its state is saved the first time it is used, so that a failed statement
         puts it back; statements that never use it do not pay for saving it."""
+        if self._rng is None:
+            self._rng = np.random.default_rng(0)
         if self._in_statement and self._rng_saved is None:
             self._rng_saved = (self._rng, self._rng.bit_generator.state)
         return self._rng
@@ -257,14 +256,23 @@ class Session:
         self.world.begin()
         self._rng_saved, self._in_statement = None, True
         try:
-            for prim in self.expander.expand(stmt, base_dir):
+            # only macro calls, definitions and use expand; any other statement is its own
+            # expansion (what Expander.expand returns for it)
+            prims = self.expander.expand(stmt, base_dir) if type(stmt) in _EXPANDS else (stmt,)
+            cls = type(self)
+            for prim in prims:
                 try:
-                    self._exec(prim)
+                    fn = _METHOD.get((cls, type(prim)))
+                    if fn is None:
+                        self._exec(prim)
+                    else:
+                        fn(self, prim)   # what _exec does, without the call
                 except PtrError as e:
                     raise e.at(prim.pos, prim.via)
                 except ValueError_ as e:
                     raise PtrTypeError(str(e), prim.pos, via=prim.via) from None
-            self.sync_arm()
+            if self.has_arm:
+                self.sync_arm()
         except BaseException:
             self.world.rollback()
             self._restore(snap)
@@ -276,7 +284,8 @@ class Session:
             raise
         else:
             self.world.commit()
-            self.redraw_view()
+            if self.tree_view is not None:
+                self.redraw_view()
         finally:
             self._in_statement, self._rng_saved = False, None
 
@@ -303,31 +312,33 @@ class Session:
             self.arm.bend(tip0, check=False)  # the shape it had, wherever the arm is now
 
     def _snapshot(self) -> _Snapshot:
-        return _Snapshot({k: list(v) for k, v in self.cursors.items()},
-                         {k: list(v) for k, v in self.stacks.items()},
-                         self.defaults, self.units, self.noise_m, self.seed, self.speed,
-                         list(self.queue), self.dirty)
+        c, st = self.cursors, self.stacks
+        return _Snapshot((tuple(c), tuple(map(tuple, c.values())),
+                          tuple(st), tuple(map(tuple, st.values())),
+                          self.defaults, self.units, self.noise_m, self.seed, self.speed,
+                          tuple(self.queue), self.dirty))
 
     def _restore(self, s: _Snapshot) -> None:
-        self.cursors, self.stacks = s.cursors, s.stacks
-        self.defaults, self.units, self.noise_m, self.seed = s.defaults, s.units, s.noise_m, s.seed
-        self.speed = s.speed
+        (ckeys, cvals, skeys, svals, self.defaults, self.units, self.noise_m, self.seed,
+         self.speed, queue, self.dirty) = s
+        self.cursors = {k: list(v) for k, v in zip(ckeys, cvals)}
+        self.stacks = {k: list(v) for k, v in zip(skeys, svals)}
         if self._rng_saved is not None:
             self._rng, state = self._rng_saved
             self._rng.bit_generator.state = state
-        self.queue, self.dirty = s.queue, s.dirty
+        self.queue = list(queue)
         self._tell_arm_units()
 
     # -- dispatch -------------------------------------------------------------
     def _exec(self, st) -> None:
-        kind = type(st)
-        name = _METHOD.get(kind)
-        if name is None:
-            name = _METHOD[kind] = "_x_" + kind.__name__
-        method = getattr(self, name, None)
-        if method is None:  # pragma: no cover - every primitive has a method
-            raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
-        method(st)
+        key = (type(self), type(st))
+        fn = _METHOD.get(key)
+        if fn is None:
+            fn = getattr(key[0], "_x_" + key[1].__name__, None)
+            if fn is None:  # pragma: no cover - every primitive has a method
+                raise PtrRuntimeError(f"cannot run a {type(st).__name__} here", st.pos)
+            _METHOD[key] = fn
+        fn(self, st)
 
     # -- registers ------------------------------------------------------------
     def _target(self, st) -> str:
@@ -397,7 +408,8 @@ class Session:
         if isinstance(src, A.VectorLit):
             return Vector(self._atom(src.x), self._atom(src.y), self._atom(src.z))
         if isinstance(src, A.TransLit):
-            return Trans.from_angles(*(self._atom(a) for a in src.atoms))
+            return Trans.from_angles(*[a.value if type(a) is A.Number else self._atom(a)
+                                       for a in src.atoms])
         if isinstance(src, A.Register):
             if src.reg in A.STACKS:
                 if src.pop:
@@ -412,7 +424,8 @@ class Session:
         if isinstance(src, A.Name):
             return self.abs_value(self.node(src))
         if isinstance(src, A.RelLoc):
-            return self.node(src.spec).xf
+            node = self.node(src.spec)
+            return node.xf if node.evidence is None else ACC.node_value(self, node, node.xf, False)
         if isinstance(src, A.AbsLoc):
             return self.abs_value(self.node(src.spec))
         raise PtrRuntimeError(f"${src.name} is a macro parameter, outside a macro", src.pos)
@@ -421,6 +434,8 @@ class Session:
         """A node's absolute location as a value; POINTER's carries its pointing (the joints,
         the POINTER model, the time: the evidence of a ``record``)."""
         t = self.world.abs_loc(node)
+        if node.evidence is not None and node is not self.node_pointer:
+            return ACC.node_value(self, node, t, True)   # a taught node's evidence (extension)
         if node is self.node_pointer and self.has_arm:
             t = ACC.with_pointing(self, t)
         return t
@@ -520,7 +535,7 @@ class Session:
         elif op in A.BINARY_OPS:
             self._need(reg, 2, op)
             s = self.stacks[reg]
-            result = binary(op, s[-2], s[-1])
+            result = ACC.keep_binary(self, op, s[-2], s[-1], binary(op, s[-2], s[-1]))
             self.pop(reg)
             self.pop(reg)
         else:
@@ -549,6 +564,9 @@ class Session:
                 via = (" through " + ", ".join(n.pname for n in between)) if between else ""
                 self.out(f"note: {top.pname} moved with {node.pname}, which is rigidly "
                          f"affixed to it{via}")
+                note = ACC.stale_note(self, moved)
+                if note:
+                    self.out(note)
         ACC.after_store(self, node, v, "rel" if isinstance(dest, A.RelLoc) else "abs")
         self.dirty = True
 
@@ -689,7 +707,7 @@ class Session:
             self._arm_call(lambda: self.arm.person_moves_to(q))
         except PtrError as e:
             self.dropped.append(action)
-            raise PtrRuntimeError(f"{e.message}; {self.action_text(action)} (queued at line "
+            raise PtrRuntimeError(f"{e.message}; {self.action_text(action, 10)} (queued at line "
                                   f"{action.pos.line}) was dropped from the queue", hint=e.hint
                                   or "queue another hand action; hand lists the queue") from None
         self.sync_arm()
@@ -698,19 +716,21 @@ class Session:
 
     _x_Joy = _x_Free
 
-    def action_text(self, action: HandAction) -> str:
-        """A queued action as the statement that queues it, in the session's units."""
+    def action_text(self, action: HandAction, digits: int | None = None) -> str:
+        """A queued action as the statement that queues it, in the session's units (full
+        precision, as the journal needs; ``digits``: rounded, as ``hand`` lists it)."""
         if action.kind == "touch":
             off = np.asarray(action.offset_m if action.offset_m is not None else np.zeros(3))
-            tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v) for v in off / self.metres)
+            tail = "" if not np.any(off) else " v " + " ".join(fmt_number(v, digits)
+                                                              for v in off / self.metres)
             d = getattr(action, "direction", None)
             if d is not None:
-                tail += " from v " + " ".join(fmt_number(float(v)) for v in d)
+                tail += " from v " + " ".join(fmt_number(float(v), digits) for v in d)
             return f"hand touch {action.frame}{tail}"
         kinds = self.arm.joint_kinds if self.has_arm else ()
         vals = [float(v) / self.metres if k == "prismatic" else math.degrees(float(v))
                 for v, k in zip(action.q, kinds)]
-        return "hand joints " + " ".join(fmt_number(v) for v in vals)
+        return "hand joints " + " ".join(fmt_number(v, digits) for v in vals)
 
     def _x_HandList(self, st: A.HandList) -> None:
         if not self.queue:
@@ -718,7 +738,7 @@ class Session:
             return
         lines = [f"{len(self.queue)} hand action{'s' if len(self.queue) != 1 else ''} queued "
                  "(the next free or joy carries out the first):"]
-        lines += [f"  {i + 1}. {self.action_text(a)}" for i, a in enumerate(self.queue)]
+        lines += [f"  {i + 1}. {self.action_text(a, 10)}" for i, a in enumerate(self.queue)]
         self.out("\n".join(lines))
 
     def _x_HandClear(self, st: A.HandClear) -> None:
