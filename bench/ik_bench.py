@@ -140,11 +140,18 @@ def fk(quick: bool, log, cell, peer) -> list[Figure]:
     for q in qs[:20]:
         if peer is not None:
             assert np.abs(peer.fk(q) - K.dh_forward(q)).max() < 1e-12
-    ours = _per_call(K.dh_forward, qs)
+    # ours and the peer's in turns, the least of seven runs each (on a shared machine the
+    # other work only ever adds time; taking turns gives both the same load)
+    ours_runs, theirs_runs = [], []
+    for _ in range(7):
+        ours_runs.append(_per_call(K.dh_forward, qs, 1))
+        if peer is not None:
+            theirs_runs.append(_per_call(peer.fk, qs, 1))
+    ours = min(ours_runs)
     plant = _per_call(cell.arm_pose, qs[:200])
     figs = []
     if peer is not None:
-        theirs = _per_call(peer.fk, qs)
+        theirs = min(theirs_runs)
         log(f"  FK: dh_forward {ours * 1e6:.2f} µs, roboticstoolbox ETS.eval {theirs * 1e6:.2f} µs, "
             f"the Drake plant {plant * 1e6:.2f} µs")
         figs.append(Figure("ik", "FK dh_forward (µs)", ours * 1e6, "µs", ("<=", theirs * 1e6),

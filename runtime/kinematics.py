@@ -121,7 +121,8 @@ def dh_transforms(q: Sequence[float]) -> list[np.ndarray]:
 def dh_forward(q: Sequence[float]) -> np.ndarray:
     """DH frame 6 (ARM) in the base frame at joints `q` (:func:`stanford_fk`, the product
     of the DH matrices multiplied out; a test checks it against :func:`dh_transforms`)."""
-    return dh_forward_fast(q)
+    (r0, r1, r2, r3, r4, r5, r6, r7, r8), (x, y, z) = stanford_fk(q)
+    return np.array(((r0, r1, r2, x), (r3, r4, r5, y), (r6, r7, r8, z), (0.0, 0.0, 0.0, 1.0)))
 
 
 def stanford_jacobian(frames: list[np.ndarray]) -> np.ndarray:
@@ -328,11 +329,7 @@ def _fk_residual(c1: float, s1: float, c2: float, s2: float, d3: float, q4: floa
     return f
 
 
-def dh_forward_fast(q: Sequence[float]) -> np.ndarray:
-    """:func:`dh_forward` from :func:`stanford_fk` (a 4x4 array)."""
-    R, p = stanford_fk(q)
-    return np.array(((R[0], R[1], R[2], p[0]), (R[3], R[4], R[5], p[1]),
-                     (R[6], R[7], R[8], p[2]), (0.0, 0.0, 0.0, 1.0)))
+dh_forward_fast = dh_forward   # (its former name)
 
 
 def stanford_fk_error(q, R6: Sequence[float], o6: Sequence[float]) -> tuple[float, float]:
