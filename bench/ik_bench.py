@@ -27,10 +27,12 @@ A solve counts as a success only if it is verified: the plant's FK of the joints
 2.54e-8 m and 1e-4° of the target, and the joints are inside the limits.  Times are wall
 times of the whole call (for Drake: building the program and solving; the solve alone is kept
 in the JSON), over every target, failed ones too; the log has the process CPU time a call
-beside them.  Each solver runs in a pass of its own over all the targets (ours, then the
-peer, then Drake), as a caller solving pose after pose would run it, and is verified outside
-the timed part.  Beside (information, no target): ours and the peer timed once more on each
-target right after a Drake solve, with the caches it left cold.
+beside them.  Each solver runs in a pass of its own over all the targets, as a caller solving
+pose after pose would run it, and is verified outside the timed part: ours and the peer take
+turns, three passes each, and a target's time is its least of the three (the other work on a
+shared machine only ever adds time); then Drake, once.  Beside (information, no target): ours
+and the peer timed once more on each target right after a Drake solve, with the caches it
+left cold.  FK: ours and the peer's in turns, the least of seven runs each.
 """
 from __future__ import annotations
 
@@ -46,6 +48,7 @@ SNOPT_TOL = 1e-8
 RTB_TOL = 1e-16                  # ik_LM's tol (on the squared residual)
 IK_TARGET_US = 30.0              # our median, µs a verified solve
 PEER_RATIO = 2.5                 # ik_LM's median over ours, at least
+TURNS, ROUNDS = 3, 1             # ours and the peer take turns: TURNS x ROUNDS passes each
 NEAR_REV = math.radians(5.0)     # rad, one sigma
 NEAR_PRI = 0.02                  # m, one sigma
 
@@ -230,32 +233,43 @@ def ik(quick: bool, log) -> list[Figure]:
             except ArmError:
                 return None, False
 
-        # Each solver in a pass of its own over the targets (as a caller solving pose after
-        # pose): ours, then the peer, then Drake.  The answers are verified after each call,
-        # outside the timed part.
-        answers = []
-        c0 = cpu()
-        for T, seed, _ in cases:
-            t = clock()
-            q, reported = ours_solve(T, seed)
-            answers.append((q, reported, clock() - t))
-        rec["ours"]["cpu_us"] = (cpu() - c0) / n * 1e6
-        for (T, seed, _), (q, reported, dt) in zip(cases, answers):
-            good = record("ours", q, reported, dt, T)
-            every = K.stanford_ik(X_BW @ T, seed, lo, hi)    # all the closed-form solutions
-            r = rec["ours"]
-            r.setdefault("nearest", 0)
-            r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
-        if peer is not None:
-            answers = []
-            c0 = cpu()
-            for _, seed, T_B in cases:
-                t = clock()
-                qr, success = peer.solve(T_B, seed)
-                answers.append((qr, success, clock() - t))
-            rec["rtb"]["cpu_us"] = (cpu() - c0) / n * 1e6
-            for (T, _, _), (qr, success, dt) in zip(cases, answers):
-                record("rtb", qr, success, dt, T)
+        # Ours and the peer each in a pass of its own over the targets (as a caller solving
+        # pose after pose), in turns, ROUNDS times; a target's time is its least over the
+        # rounds (on a shared machine the other work only ever adds time; taking turns gives
+        # both the same load).  The answers of the first round are verified, outside the
+        # timed part.  Drake after them.
+        def passes(solve, args):
+            times = [math.inf] * n
+            answers, c0 = None, cpu()
+            for _ in range(ROUNDS):
+                got = []
+                for k, a in enumerate(args):
+                    t = clock()
+                    got.append(solve(*a))
+                    times[k] = min(times[k], clock() - t)
+                answers = answers or got
+            return answers, times, (cpu() - c0) / (ROUNDS * n) * 1e6
+
+        ours_args = [(T, seed) for T, seed, _ in cases]
+        peer_args = [(T_B, seed) for _, seed, T_B in cases]
+        timed = {"ours": [], "rtb": []}
+        for _ in range(TURNS):
+            timed["ours"].append(passes(ours_solve, ours_args))
+            if peer is not None:
+                timed["rtb"].append(passes(peer.solve, peer_args))
+        for name, runs in timed.items():
+            if not runs:
+                continue
+            answers = runs[0][0]
+            times = [min(r[1][k] for r in runs) for k in range(n)]
+            rec[name]["cpu_us"] = sum(r[2] for r in runs) / len(runs)
+            for k, ((T, seed, _), (q, reported)) in enumerate(zip(cases, answers)):
+                good = record(name, q, reported, times[k], T)
+                if name == "ours":
+                    every = K.stanford_ik(X_BW @ T, seed, lo, hi)   # every closed-form solution
+                    r = rec["ours"]
+                    r.setdefault("nearest", 0)
+                    r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
         # Drake, both ways; after each Drake solve, ours and the peer once more on the same
         # target, timed only (their caches cold, as amid other work).
         for T, seed, T_B in cases:

@@ -121,6 +121,8 @@ def dh_transforms(q: Sequence[float]) -> list[np.ndarray]:
 def dh_forward(q: Sequence[float]) -> np.ndarray:
     """DH frame 6 (ARM) in the base frame at joints `q` (:func:`stanford_fk`, the product
     of the DH matrices multiplied out; a test checks it against :func:`dh_transforms`)."""
+    if type(q) is np.ndarray:    # (numpy's scalars are slow in arithmetic: plain floats)
+        q = q.tolist()
     (r0, r1, r2, r3, r4, r5, r6, r7, r8), (x, y, z) = stanford_fk(q)
     return np.array(((r0, r1, r2, x), (r3, r4, r5, y), (r6, r7, r8, z), (0.0, 0.0, 0.0, 1.0)))
 
