@@ -48,8 +48,13 @@ def hostile(lines: int) -> str:
 HWM = """\
 import atexit, os, runpy, sys
 def _hwm():
-    with open("/proc/self/status") as f:
-        kb = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:"))
+    try:
+        with open("/proc/self/status") as f:
+            kb = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:"))
+    except (OSError, StopIteration):  # not Linux: the process's own high-water mark
+        import resource
+        kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        kb //= 1024 if sys.platform == "darwin" else 1
     with open(os.environ["PTR_BENCH_HWM"], "w") as f:
         f.write(str(kb))
 atexit.register(_hwm)

@@ -8,7 +8,12 @@
     ``file:line:col: error: message``, the source line, a caret and the macro
     call sites; then a summary line (``2 errors, 1 warning in 1 file``) goes to
     standard error.  Exit status: 0 if there are no errors (warnings are fine),
-    1 if there is any, 2 if a file could not be read.
+    1 if there is any, 2 if a file could not be read.  The check streams
+    (:mod:`pointing.lang.stream`): a file is read in blocks and parsed and checked a
+    run of statements at a time, so its memory does not grow with the file's length;
+    what it prints is exactly what the check of the whole text prints, and it is
+    printed when the file has been read to its end (the syntax errors of the whole
+    file come first; a file found unreadable on the way prints nothing but why).
 
 ``ptr fmt [--ascii | --unicode] [--check] FILE…``
     Writes each file's canonical text (:mod:`pointing.lang.formatter`) to
@@ -16,7 +21,9 @@
     it writes, for each file whose text would change, a unified diff from its text
     to the canonical one (nothing for a file already canonical), and exits 1 if
     there is any.  A syntax error is reported on standard error as
-    in check (exit 1).  Exit status 2 if a file could not be read.
+    in check (exit 1).  Exit status 2 if a file could not be read.  Unlike check, fmt
+    reads a whole file first: it writes the whole text again (or a diff of the whole
+    text), so its memory follows the file's size (at most the 256 MiB a script may be).
 
 ``-`` names standard input.  Files are read as UTF-8 (a byte-order mark is
 allowed).  Bad input never ends in a Python traceback.
