@@ -26,7 +26,13 @@ its ``tol`` bounds the squared residual, and its default 1e-6 verifies on almost
 A solve counts as a success only if it is verified: the plant's FK of the joints is within
 2.54e-8 m and 1e-4° of the target, and the joints are inside the limits.  Times are wall
 times of the whole call (for Drake: building the program and solving; the solve alone is kept
-in the JSON), over every target, failed ones too.
+in the JSON), over every target, failed ones too; the log has the process CPU time a call
+beside them.  Each solver runs in a pass of its own over all the targets, as a caller solving
+pose after pose would run it, and is verified outside the timed part: ours and the peer take
+turns, three passes each, and a target's time is its least of the three (the other work on a
+shared machine only ever adds time); then Drake, once.  Beside (information, no target): ours
+and the peer timed once more on each target right after a Drake solve, with the caches it
+left cold.  FK: ours and the peer's in turns, the least of seven runs each.
 """
 from __future__ import annotations
 
@@ -34,7 +40,7 @@ import math
 
 import numpy as np
 
-from .common import Figure, clock, median, percentile
+from .common import Figure, clock, cpu, median, percentile
 
 POS_TOL = 1e-6 * 0.0254          # m
 ANG_TOL_DEG = 1e-4               # degrees
@@ -42,6 +48,7 @@ SNOPT_TOL = 1e-8
 RTB_TOL = 1e-16                  # ik_LM's tol (on the squared residual)
 IK_TARGET_US = 30.0              # our median, µs a verified solve
 PEER_RATIO = 2.5                 # ik_LM's median over ours, at least
+TURNS, ROUNDS = 3, 1             # ours and the peer take turns: TURNS x ROUNDS passes each
 NEAR_REV = math.radians(5.0)     # rad, one sigma
 NEAR_PRI = 0.02                  # m, one sigma
 
@@ -136,11 +143,18 @@ def fk(quick: bool, log, cell, peer) -> list[Figure]:
     for q in qs[:20]:
         if peer is not None:
             assert np.abs(peer.fk(q) - K.dh_forward(q)).max() < 1e-12
-    ours = _per_call(K.dh_forward, qs)
+    # ours and the peer's in turns, the least of seven runs each (on a shared machine the
+    # other work only ever adds time; taking turns gives both the same load)
+    ours_runs, theirs_runs = [], []
+    for _ in range(7):
+        ours_runs.append(_per_call(K.dh_forward, qs, 1))
+        if peer is not None:
+            theirs_runs.append(_per_call(peer.fk, qs, 1))
+    ours = min(ours_runs)
     plant = _per_call(cell.arm_pose, qs[:200])
     figs = []
     if peer is not None:
-        theirs = _per_call(peer.fk, qs)
+        theirs = min(theirs_runs)
         log(f"  FK: dh_forward {ours * 1e6:.2f} µs, roboticstoolbox ETS.eval {theirs * 1e6:.2f} µs, "
             f"the Drake plant {plant * 1e6:.2f} µs")
         figs.append(Figure("ik", "FK dh_forward (µs)", ours * 1e6, "µs", ("<=", theirs * 1e6),
@@ -189,7 +203,8 @@ def ik(quick: bool, log) -> list[Figure]:
     figs = fk(quick, log, cell, peer)
     for mode in ("near", "far"):
         rec = {s: {"t": [], "ok": 0, "reported": 0, "solve_t": [], "pos": [], "ang": [],
-                   "good": []} for s in solvers}
+                   "good": [], "cold_t": []} for s in solvers}
+        cases = []
         for _ in range(n):
             q_true = rng.uniform(lo, hi)
             T = cell.arm_pose(q_true)
@@ -199,15 +214,10 @@ def ik(quick: bool, log) -> list[Figure]:
                 seed = np.clip(q_true + noise, lo, hi)
             else:
                 seed = rng.uniform(lo, hi)
-            # ours
-            t = clock()
-            try:
-                q = cell.solve_ik(T, seed=seed)
-                reported = True
-            except ArmError:
-                q, reported = None, False
-            dt = clock() - t
-            r = rec["ours"]
+            cases.append((T, seed, X_BW @ T))
+
+        def record(name, q, reported, dt, T):
+            r = rec[name]
             r["t"].append(dt)
             r["reported"] += reported
             good, ep, ea = verified(q, T)
@@ -215,36 +225,69 @@ def ik(quick: bool, log) -> list[Figure]:
             r["good"].append(good)
             r["pos"].append(ep)
             r["ang"].append(ea)
-            every = K.stanford_ik(X_BW @ T, seed, lo, hi)    # all the closed-form solutions
-            r.setdefault("nearest", 0)
-            r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
-            # roboticstoolbox's ik_LM
+            return good
+
+        def ours_solve(T, seed):
+            try:
+                return cell.solve_ik(T, seed=seed), True
+            except ArmError:
+                return None, False
+
+        # Ours and the peer each in a pass of its own over the targets (as a caller solving
+        # pose after pose), in turns, ROUNDS times; a target's time is its least over the
+        # rounds (on a shared machine the other work only ever adds time; taking turns gives
+        # both the same load).  The answers of the first round are verified, outside the
+        # timed part.  Drake after them.
+        def passes(solve, args):
+            times = [math.inf] * n
+            answers, c0 = None, cpu()
+            for _ in range(ROUNDS):
+                got = []
+                for k, a in enumerate(args):
+                    t = clock()
+                    got.append(solve(*a))
+                    times[k] = min(times[k], clock() - t)
+                answers = answers or got
+            return answers, times, (cpu() - c0) / (ROUNDS * n) * 1e6
+
+        ours_args = [(T, seed) for T, seed, _ in cases]
+        peer_args = [(T_B, seed) for _, seed, T_B in cases]
+        timed = {"ours": [], "rtb": []}
+        for _ in range(TURNS):
+            timed["ours"].append(passes(ours_solve, ours_args))
             if peer is not None:
-                t = clock()
-                qr, success = peer.solve(X_BW @ T, seed)
-                dt = clock() - t
-                r = rec["rtb"]
-                r["t"].append(dt)
-                r["reported"] += success
-                good, ep, ea = verified(qr, T)
-                r["ok"] += good
-                r["good"].append(good)
-                r["pos"].append(ep)
-                r["ang"].append(ea)
-            # Drake, both ways
+                timed["rtb"].append(passes(peer.solve, peer_args))
+        for name, runs in timed.items():
+            if not runs:
+                continue
+            answers = runs[0][0]
+            times = [min(r[1][k] for r in runs) for k in range(n)]
+            rec[name]["cpu_us"] = sum(r[2] for r in runs) / len(runs)
+            for k, ((T, seed, _), (q, reported)) in enumerate(zip(cases, answers)):
+                good = record(name, q, reported, times[k], T)
+                if name == "ours":
+                    every = K.stanford_ik(X_BW @ T, seed, lo, hi)   # every closed-form solution
+                    r = rec["ours"]
+                    r.setdefault("nearest", 0)
+                    r["nearest"] += bool(good and every and np.abs(q - every[0]).max() < 1e-9)
+        # Drake, both ways; after each Drake solve, ours and the peer once more on the same
+        # target, timed only (their caches cold, as amid other work).
+        for T, seed, T_B in cases:
             for kind in ("constraints", "costs"):
                 t = clock()
                 qd, success, t_solve = drake.solve(T, seed, kind)
                 dt = clock() - t
-                r = rec["drake-" + kind]
-                r["t"].append(dt)
-                r["solve_t"].append(t_solve)
-                r["reported"] += success
-                good, ep, ea = verified(qd, T)
-                r["ok"] += good
-                r["good"].append(good)
-                r["pos"].append(ep)
-                r["ang"].append(ea)
+                record("drake-" + kind, qd, success, dt, T)
+                rec["drake-" + kind]["solve_t"].append(t_solve)
+                if kind == "costs":
+                    t = clock()
+                    ours_solve(T, seed)
+                    rec["ours"]["cold_t"].append(clock() - t)
+                    if peer is not None:
+                        drake.solve(T, seed, kind)
+                        t = clock()
+                        peer.solve(T_B, seed)
+                        rec["rtb"]["cold_t"].append(clock() - t)
         for s in solvers:
             r = rec[s]
             if not r["t"]:
@@ -253,9 +296,14 @@ def ik(quick: bool, log) -> list[Figure]:
             r["p90_ms"] = percentile(r["t"], 90) * 1e3
             r["median_pos_err_m"] = median(r["pos"])
             r["median_ang_err_deg"] = median(r["ang"])
+            if r["cold_t"]:
+                r["cold_median_ms"] = median(r["cold_t"]) * 1e3
             log(f"  IK {mode} seed, {s}: verified {r['ok']}/{n} (solver said success "
-                f"{r['reported']}), median {r['median_ms']:.2f} ms, 90th pct {r['p90_ms']:.2f} ms, "
+                f"{r['reported']}), median {r['median_ms']:.3f} ms, 90th pct {r['p90_ms']:.3f} ms, "
                 f"median error {r['median_pos_err_m']:.1e} m {r['median_ang_err_deg']:.1e}°"
+                + (f", CPU {r['cpu_us']:.1f} µs a call" if "cpu_us" in r else "")
+                + (f", right after a Drake solve median {r['cold_median_ms']:.3f} ms"
+                   if r["cold_t"] else "")
                 + (f", solve alone median {median(r['solve_t']) * 1e3:.2f} ms" if r["solve_t"] else ""))
         ours = rec["ours"]
         dr = [rec["drake-constraints"], rec["drake-costs"]]
@@ -296,6 +344,13 @@ def ik(quick: bool, log) -> list[Figure]:
             figs.append(Figure("ik", f"IK {mode} seed, ik_LM median / ours (ratio)", ratio, "",
                                (">=", PEER_RATIO), fmt="{:.2f}",
                                shown_target=f">= {PEER_RATIO} (the peer in the same run)"))
+        if ours["cold_t"]:
+            cold = ours["cold_median_ms"] * 1e3
+            rt_cold = rt.get("cold_median_ms")
+            figs.append(Figure(
+                "ik", f"IK {mode} seed, ours right after a Drake solve: median (µs)", cold, "µs",
+                None, fmt="{:.1f}", shown_target="(cold caches)" if rt_cold is None else
+                f"(ik_LM {rt_cold * 1e3:.1f}, ratio {rt_cold * 1e3 / cold:.2f})"))
         for kind, d in zip(("constraints", "costs"), dr):
             extra = {k: v for k, v in d.items() if k not in ("pos", "ang", "good")}
             extra["solve_median_ms"] = median(d["solve_t"]) * 1e3
