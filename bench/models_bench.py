@@ -68,21 +68,30 @@ def _models(quick: bool, log, work: Path) -> list[Figure]:
     env = dict(os.environ)
     env.pop("PYTHONPROFILEIMPORTTIME", None)
     out = work / "model.al"
-    times = []
+    times, cpus = [], []
     for _ in range(repeats):
+        c = _child_cpu()
         t = clock()
         p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "al", str(path),
                             "-o", str(out)], capture_output=True, text=True, env=env)
         times.append(clock() - t)
+        cpus.append(_child_cpu() - c)
         if p.returncode != 0:
             raise RuntimeError(f"ptr al exited {p.returncode}: {p.stderr[-2000:]}")
     t = median(times)
     log(f"  ptr al of the saved {n:,}-node model: median {t:.3f} s "
-        f"({out.stat().st_size:,} bytes of AL)")
+        f"(CPU time {median(cpus):.3f} s, user + system; {out.stat().st_size:,} bytes of AL)")
     # The target is for 10⁵ nodes; a quick run's smaller model is shown without one (the
     # interpreter's start-up does not scale with the model).
     figs.append(Figure("models", f"ptr al, {n:,}-node saved model, whole (s)", t, "s",
                        None if quick else ("<=", PTR_AL_TARGET), fmt="{:.3f}",
                        shown_target="(target <= 2 s at 100,000 nodes)" if quick else None,
-                       extra={"nodes": n, "times_s": times}))
+                       extra={"nodes": n, "times_s": times, "cpu_times_s": cpus}))
     return figs
+
+
+def _child_cpu() -> float:
+    """CPU seconds (user + system) of the children waited for so far."""
+    import resource
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime

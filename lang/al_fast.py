@@ -74,11 +74,12 @@ def vector_texts(p: np.ndarray, unit_word: str, digits: int) -> list[str] | None
     if not _fast_ok(p, digits):
         return None
     f = f"%.{digits}f"
-    text = _fixed(f"(V{f},{f},{f})\n" * n, tuple(p.ravel().tolist()), digits, ",)")
-    # -0 is 0 (a number follows "(V" or ","; a run of two needs the second pass)
-    text = text.replace("(V-0,", "(V0,").replace(",-0,", ",0,").replace(",-0)", ",0)")
-    text = text.replace("(V0,0,0)", "NILVEC")
-    text = text.replace("(V", "VECTOR(").replace(")\n", f")*{unit_word}\n")
+    # every number ends with a comma (the last one too, till the end): one pass a chunk
+    text = _fixed(f"(V{f},{f},{f},\n" * n, tuple(p.ravel().tolist()), digits, ",")
+    # -0 is 0 (a number follows "(V" or ","; the second pass for two in a row)
+    text = text.replace("(V-0,", "(V0,").replace(",-0,", ",0,").replace(",-0,", ",0,")
+    text = text.replace("(V0,0,0,\n", "NILVEC\n")
+    text = text.replace("(V", "VECTOR(").replace(",\n", f")*{unit_word}\n")
     return text.split("\n")[:-1]
 
 

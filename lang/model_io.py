@@ -181,12 +181,14 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     out: list[str] = [""] * n
     if len(idx):
         cols = np.column_stack([w[idx], th[idx], ph[idx], ps[idx]])
-        text = ("T %.6f %.6f %.6f %.6f %.6f %.6f\n" * len(idx)) % tuple(cols.ravel().tolist())
-        for zeros in ("0000", "00", "0"):            # up to 7 trailing zeros, then the point
-            text = text.replace(zeros + " ", " ").replace(zeros + "\n", "\n")
-        text = text.replace(". ", " ").replace(".\n", "\n")
-        if " -0" in text:
-            text = text.replace(" -0 ", " 0 ").replace(" -0 ", " 0 ").replace(" -0\n", " 0\n")
+        # every number ends with a space (the last one too, till the end): one pass a chunk
+        text = ("T %.6f %.6f %.6f %.6f %.6f %.6f \n" * len(idx)) % tuple(cols.ravel().tolist())
+        for zeros in ("0000 ", "00 ", "0 "):         # up to 7 trailing zeros, then the point
+            text = text.replace(zeros, " ")
+        text = text.replace(". ", " ")
+        if " -0 " in text:
+            text = text.replace(" -0 ", " 0 ").replace(" -0 ", " 0 ")   # a run: twice
+        text = text.replace(" \n", "\n")
         for i, t in zip(idx.tolist(), text.split("\n")):
             out[i] = t
     if len(idx) < n:
