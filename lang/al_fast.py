@@ -12,7 +12,7 @@ form far from exact) is worked out with numpy for the whole column.  numpy's ``a
 ``hypot`` and matrix products may differ from ``math``'s in the last bit, so a rotation is
 decided here only when no such difference could change the text: every angle at least
 1e-5 of a printed unit from a rounding midpoint, every tolerance test passed by a margin of
-1e-4 of itself.  The rest (about 1 in 1,000 random rotations, and every simple one:
+1e-4 of itself.  The rest (about 1 in 370 random rotations, and every simple one:
 NILROT, one or two principal rotations, an exact axis-angle) go to ``rot_text``.
 """
 from __future__ import annotations
