@@ -41,6 +41,7 @@ __all__ = [
 
 #: The model instance name of the Stanford arm in every scene.
 ARM_MODEL = "stanford_arm"
+_F64 = np.dtype(np.float64)
 
 JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 JOINT_LABELS = ("joint 1 (θ1)", "joint 2 (θ2)", "joint 3 (d3)",
@@ -285,6 +286,11 @@ class SimulatedArm(Manipulator):
         self._X_BW = np.linalg.inv(self._X_WB)
         self._lower = np.array(plant.GetPositionLowerLimits(), dtype=float)
         self._upper = np.array(plant.GetPositionUpperLimits(), dtype=float)
+        # The same on plain floats, for the closed-form IK's fast path (solve_ik).
+        self._lower_f, self._upper_f = self._lower.tolist(), self._upper.tolist()
+        self._bw_f = [row[:] for row in self._X_BW[:3].tolist()]
+        self._bw_translation = bool(np.array_equal(self._X_BW[:3, :3], np.eye(3)))
+        self._bw_t = tuple(self._X_BW[:3, 3].tolist())
         self._nominal_tip = (self._pointer_mount[:3, :3] @ NOMINAL_TIP_OFFSET
                              + self._pointer_mount[:3, 3])
         self._tip_offset = self._nominal_tip.copy()
@@ -817,6 +823,10 @@ class SimulatedArm(Manipulator):
         random restarts.
         Accurate to 1e-6 inch and 1e-4 degree.  ArmError("unreachable: ...") otherwise.
         """
+        if self._stanford:
+            q = self._stanford_fast(target_pose, seed)
+            if q is not None:
+                return q
         target = as_pose(target_pose)
         seed = self._q if seed is None else self._joints(seed, "the IK seed")
         seed = np.clip(seed, self._lower, self._upper)
@@ -851,6 +861,50 @@ class SimulatedArm(Manipulator):
                            f"{self.length_text(np.linalg.norm(ep), 3)}, "
                            f"{math.degrees(np.linalg.norm(eo)):.3g}°)", "unreachable")
         return q
+
+    def _stanford_fast(self, target_pose, seed) -> np.ndarray | None:
+        """:meth:`solve_ik`'s common case on plain floats: a finite float64 4x4 target with
+        bottom row 0 0 0 1, and a seed of six finite float64 values (or None).  The
+        closed-form solution nearest the clipped seed, verified by the DH forward kinematics
+        (equal to the plant's to 1e-12, tests/test_kinematics_fast.py); None if the arguments
+        are of another kind, or the target is not proved a rotation by that verification, or
+        there is no such solution (then :meth:`solve_ik` does it all the general way, with
+        its checks, error messages and fall-backs)."""
+        T = target_pose
+        # (a float64 dtype is most often numpy's own instance: `is` first, then `==`)
+        if (type(T) is not np.ndarray or (T.dtype is not _F64 and T.dtype != _F64)
+                or T.shape != (4, 4)):
+            return None
+        if seed is None:
+            s = self._q
+        elif (type(seed) is np.ndarray and (seed.dtype is _F64 or seed.dtype == _F64)
+              and seed.shape == (6,)):
+            s = seed
+        else:
+            return None
+        (a, b, c, x), (d, e, f, y), (g, h, i, z), last = T.tolist()
+        s = s.tolist()   # (stanford_nearest clips it to the limits)
+        # One sum is finite only if every term is (an overflow of finite terms only sends the
+        # call the general way).
+        if last != [0.0, 0.0, 0.0, 1.0] or not math.isfinite(
+                a + b + c + x + d + e + f + y + g + h + i + z + sum(s)):
+            return None
+        if self._bw_translation:   # X_BW @ target, multiplied out (exact: its R is I)
+            X, Y, Z = self._bw_t
+            R6 = (a, b, c, d, e, f, g, h, i)
+            o6 = (x + X, y + Y, z + Z)
+        else:
+            (A, B, C, X), (D, E, F, Y), (G, H, I, Z) = self._bw_f
+            R6 = (A * a + B * d + C * g, A * b + B * e + C * h, A * c + B * f + C * i,
+                  D * a + E * d + F * g, D * b + E * e + F * h, D * c + E * f + F * i,
+                  G * a + H * d + I * g, G * b + H * e + I * h, G * c + H * f + I * i)
+            o6 = (A * x + B * y + C * z + X, D * x + E * y + F * z + Y,
+                  G * x + H * y + I * z + Z)
+        # `rigid`: the answer only if its FK matches the target so closely (4e-13) that the
+        # target is proved a rotation to 1e-12, as as_pose would find it; else the general way
+        # (as_pose's checks and its error messages, re-orthonormalising, the fall-backs).
+        q = K.stanford_nearest(R6, o6, s, self._lower_f, self._upper_f, True)
+        return None if q is None else np.array(q)
 
     def _analytic(self, target: np.ndarray, seed: np.ndarray,
                   with_limits: bool = True) -> list[np.ndarray]:
