@@ -10,8 +10,9 @@ A ``Session()`` with the arm and the default workstation, ``set noise σ`` (σ =
 * **frame**: the bracket's origin, a point 2 inches up its +z and one 2 inches along +x, each
   touched twice, then ``fit frame 2 2 2``;
 * **calibrate 4 / 8** (after the fits; the fits run with the pointer as built and POINTER
-  exact): the pointer bent to (0.3, 0.2, 5.8) inches, the fiducial touched from 4
-  (or 8) directions 35° off vertical (90° or 45° apart round it), then ``calibrate N``.
+  exact): the pointer bent to (0.3, 0.2, 5.8) inches, a point 0.5 inch above the fiducial
+  (clear of the table) touched from 4 (or 8) directions 35° off vertical (90° or 45° apart
+  round it), then ``calibrate N``.
 
 Each fit's error is measured against the truth (``session.arm.frame_pose``) as the rms over
 the trials of the origin's distance and of the rotation angle between the fitted frame and the
@@ -41,6 +42,9 @@ LIFT = 0.6                          # inches up the bracket's z: 0.1 above its p
 PHIS = np.arange(8) * math.pi / 4
 GRID = [(x, y) for y in (0.0, 2.0) for x in (0.0, 2.0, 4.0)]
 BEND = (0.3, 0.2, 5.8)              # inches: the physical tip for the calibrations
+CAL_LIFT = 0.5                      # inches up the fiducial's z: the touched point, 5σ clear of
+                                    # the table at σ = 0.1 (a touch below it is refused: the
+                                    # pointer's shaft collides with the table)
 TILT = 35.0                         # degrees off vertical
 ABB = {"mean": 0.27, "max": 0.79}   # mm: ABB's published 4-point TCP figures
 
@@ -69,7 +73,8 @@ def _band(ratio_target: float, ref: float) -> tuple:
     return ("range", ref * (1 - ratio_target), ref * (1 + ratio_target))
 
 
-def fits_group(quick: bool, log) -> list[Figure]:
+def fits_group(quick: bool, log, only: tuple = ("fits", "calibrate")) -> list[Figure]:
+    """Every case (``only``: "fits" and/or "calibrate", for running one half again)."""
     from pointing.lang.parser import parse
     from pointing.runtime.session import Session
 
@@ -109,7 +114,7 @@ def fits_group(quick: bool, log) -> list[Figure]:
              T.plane_crb(grid_true, sigma)),
             ("fit frame 2 2 2", frame_text, o, bracket.R, T.frame_crb(o, pz, px, (2, 2, 2), sigma)),
         )
-        for name, text, p_true, R_true, (b_pos, b_ang) in cases:
+        for name, text, p_true, R_true, (b_pos, b_ang) in (cases if "fits" in only else ()):
             prog = parse(text).statements
             pos, ang, pred_p, pred_a = [], [], [], []
             t0, c0 = clock(), cpu()
@@ -142,7 +147,8 @@ def fits_group(quick: bool, log) -> list[Figure]:
                        _band(0.20, rms[1]), fmt="{:.4g}", shown_target=f"true {rms[1]:.4g} ±20%",
                        extra=x),
             ]
-        figs += _calibrations(s, run, sigma, trials, log)
+        if "calibrate" in only:
+            figs += _calibrations(s, run, sigma, trials, log)
     return figs
 
 
@@ -158,7 +164,8 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
     tip_true = np.array(BEND)
     run(f"hand bend v {BEND[0]:g} {BEND[1]:g} {BEND[2]:g}")
     for n in (4, 8):
-        text = "".join(f"hand touch fiducial from v {d[0]:.12g} {d[1]:.12g} {d[2]:.12g}\n"
+        text = "".join(f"hand touch fiducial v 0 0 {CAL_LIFT:g} from v {d[0]:.12g} {d[1]:.12g} "
+                       f"{d[2]:.12g}\n"
                        for d in _directions(n)) + f"calibrate {n}"
         prog = parse(text).statements
         errs, theory, means, maxes, loos = [], [], [], [], []
@@ -192,3 +199,15 @@ def _calibrations(s, run, sigma, trials, log) -> list[Figure]:
                    shown_target="(typed out; information)", extra=x),
         ]
     return figs
+
+
+if __name__ == "__main__":      # python -m bench.fits_bench [--quick] [fits|calibrate …]: one half
+    import sys
+
+    args = [a for a in sys.argv[1:] if a != "--quick"]
+    bad = [a for a in args if a not in ("fits", "calibrate")]
+    if bad:
+        sys.exit(f"usage: python -m bench.fits_bench [--quick] [fits] [calibrate] (not {bad[0]!r})")
+    from .common import render_table
+    print(render_table(fits_group("--quick" in sys.argv, lambda m: print(m, flush=True),
+                                  only=tuple(args) or ("fits", "calibrate"))))
