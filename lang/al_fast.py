@@ -12,7 +12,7 @@ form far from exact) is worked out with numpy for the whole column.  numpy's ``a
 ``hypot`` and matrix products may differ from ``math``'s in the last bit, so a rotation is
 decided here only when no such difference could change the text: every angle at least
 1e-5 of a printed unit from a rounding midpoint, every tolerance test passed by a margin of
-1e-4 of itself.  The rest (about 1 in 1,000 random rotations, and every simple one:
+1e-4 of itself.  The rest (about 1 in 370 random rotations, and every simple one:
 NILROT, one or two principal rotations, an exact axis-angle) go to ``rot_text``.
 """
 from __future__ import annotations
@@ -74,11 +74,12 @@ def vector_texts(p: np.ndarray, unit_word: str, digits: int) -> list[str] | None
     if not _fast_ok(p, digits):
         return None
     f = f"%.{digits}f"
-    text = _fixed(f"(V{f},{f},{f})\n" * n, tuple(p.ravel().tolist()), digits, ",)")
-    # -0 is 0 (a number follows "(V" or ","; a run of two needs the second pass)
-    text = text.replace("(V-0,", "(V0,").replace(",-0,", ",0,").replace(",-0)", ",0)")
-    text = text.replace("(V0,0,0)", "NILVEC")
-    text = text.replace("(V", "VECTOR(").replace(")\n", f")*{unit_word}\n")
+    # every number ends with a comma (the last one too, till the end): one pass a chunk
+    text = _fixed(f"(V{f},{f},{f},\n" * n, tuple(p.ravel().tolist()), digits, ",")
+    # -0 is 0 (a number follows "(V" or ","; the second pass for two in a row)
+    text = text.replace("(V-0,", "(V0,").replace(",-0,", ",0,").replace(",-0,", ",0,")
+    text = text.replace("(V0,0,0,\n", "NILVEC\n")
+    text = text.replace("(V", "VECTOR(").replace(",\n", f")*{unit_word}\n")
     return text.split("\n")[:-1]
 
 
