@@ -36,7 +36,6 @@ from typing import Sequence, TextIO
 
 from . import fileio
 from .errors import PtrError
-from .formatter import format_program
 from .parser import parse
 
 __all__ = ["cmd_check", "cmd_fmt"]
@@ -234,6 +233,7 @@ def cmd_fmt(paths: Sequence[str], *, ascii: bool = False, unicode: bool = False,
             continue
         try:
             program = parse(text, name)
+            from .formatter import format_program   # here: `ptr check` never needs it
             out = format_program(program, ascii=ascii)
         except PtrError as e:
             print(e.render(), file=stderr)
