@@ -487,30 +487,12 @@ def compile_al(world: World, root: Node, *, units: str = "inches", include_syste
     names: list[str] = []
     parents: list[str | None] = []
     xfs = []
-    name_of = Namer().name
-    stack: list[tuple[Node, str | None]] = []
-    if root is world.root:
-        c = root.son  # youngest first onto the stack, so the eldest comes out first
-        while c is not None:
-            stack.append((c, None))
-            c = c.ebro
-    else:
-        stack.append((root, None))
-    pop, push = stack.pop, stack.append
-    while stack:
-        node, parent_al = pop()
-        if node.flags & SYSTEM and not include_system and node is not root:
-            _note_left_out(world, node, left_out)
-            continue
-        name = name_of(node.pname, parent_al)
+    for node, name, parent_al in named_walk(world, root, include_system=include_system,
+                                            left_out=left_out):
         nodes.append(node)
         names.append(name)
         parents.append(parent_al)
         xfs.append(node.xf)
-        c = node.son
-        while c is not None:
-            push((c, name))
-            c = c.ebro
     n = len(nodes)
     objects_at = [i for i in range(n) if parents[i] is None]
     if objects_at and root is not world.root:      # the root, first: checked, then placed
