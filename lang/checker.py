@@ -509,6 +509,28 @@ class _Checker:
 
 
 # -- entry points --------------------------------------------------------------
+EXPANDS = (A.MacroCall, A.MacroDef, A.Use)   # any other statement is its own expansion
+
+
+def check_expanded(checker: "_Checker", expander: Expander, stmt, base_dir) -> None:
+    """Check a macro call, definition or ``use`` (one of EXPANDS) by what it expands to: an
+    expansion of several statements is all-or-nothing, as at run time."""
+    try:
+        prims = expander.expand(stmt, base_dir)
+    except PtrError as e:
+        checker.report(e)
+        return
+    if len(prims) == 1:
+        checker.run(prims[0])
+    elif prims:
+        state = checker.state
+        snap = state.snapshot()
+        for p in prims:
+            if not checker.run(p):
+                state.restore(snap)
+                break
+
+
 def check_program(program: A.Program, *, base_dir: Path | None = None,
                   search_path: Sequence[Path] = (), table: MacroTable | None = None,
                   interactive: bool = False) -> list[PtrError]:
@@ -521,27 +543,13 @@ def check_program(program: A.Program, *, base_dir: Path | None = None,
     checker = _Checker(interactive)
     table = table.copy() if table is not None else builtin_table()
     expander = Expander(table, search_path, warn=checker.report)
-    state = checker.state
     run = checker.run
-    expands = (A.MacroCall, A.MacroDef, A.Use)   # any other statement is its own expansion
     for i, stmt in enumerate(program.statements):
         checker.anchor = i
-        if type(stmt) not in expands:
+        if type(stmt) not in EXPANDS:
             run(stmt)
-            continue
-        try:
-            prims = expander.expand(stmt, base_dir)
-        except PtrError as e:
-            checker.report(e)
-            continue
-        if len(prims) == 1:
-            run(prims[0])
-        elif prims:
-            snap = state.snapshot()
-            for p in prims:
-                if not run(p):
-                    state.restore(snap)
-                    break
+        else:
+            check_expanded(checker, expander, stmt, base_dir)
     checker.finish()
     checker.problems.sort(key=lambda t: (t[0], t[1]))
     return [e for _, _, e in checker.problems]

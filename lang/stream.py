@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, Sequence, TextIO
 
 from . import ast as A
-from .checker import _Checker, _State
+from .checker import EXPANDS, _Checker, _State, check_expanded
 from .errors import Pos, PtrError, Source
 from .macros import Expander, MacroTable, builtin_table
 from .recover import MAX_ERRORS, _move, parse_all, statements
@@ -386,7 +386,6 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     table = table.copy() if table is not None else builtin_table()
     expander = Expander(table, search_path, warn=checker.report)
     run = checker.run
-    expands = (A.MacroCall, A.MacroDef, A.Use)
     problems = checker.problems
     syntax: list[str] = []
     spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
@@ -421,24 +420,12 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                 checker.anchor = index
                 index += 1
                 tp = type(stmt)
-                if tp not in expands:       # its own expansion
+                if tp not in EXPANDS:       # its own expansion
                     run(stmt)
                     continue
                 if tp is not A.MacroCall:   # a definition or use: its positions live on
                     stmt = _defined(stmt, t)
-                try:
-                    prims = expander.expand(stmt, base_dir)
-                except PtrError as e:
-                    checker.report(e)
-                    continue
-                if len(prims) == 1:
-                    run(prims[0])
-                elif prims:
-                    snap = state.snapshot()
-                    for p in prims:
-                        if not run(p):
-                            state.restore(snap)
-                            break
+                check_expanded(checker, expander, stmt, base_dir)
             for anchor, _, e in problems:
                 warn = e.severity == "warning"
                 warnings += warn
