@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 import statistics
 import time
 from dataclasses import asdict, dataclass, field
@@ -64,6 +65,20 @@ class Figure:
         d["value_text"] = self.value_text()
         d["target_text"] = self.target_text()
         return d
+
+
+def child_env(**extra: str) -> dict:
+    """The environment of a child the bench times: this one, without what would distort it.
+
+    ``PYTHONPROFILEIMPORTTIME`` prints every import; ``PYTHONDONTWRITEBYTECODE`` (set on some
+    machines, this one included) makes every start of a child compile the package's sources
+    again, since no bytecode is ever cached: a user's installed package has its bytecode
+    (pip writes it; Python writes it on the first import otherwise), so the children may too.
+    The first run of each timed command is a warm-up that is not counted."""
+    env = dict(os.environ, **extra)
+    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
 
 
 def median(xs) -> float:

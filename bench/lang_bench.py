@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import io
-import os
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from .common import Figure, clock, cpu, median
+from .common import Figure, child_env, clock, cpu, median
 from .scripts import generate, statement_count
 
 THROUGHPUT_TARGET = 20_000      # statements per second
@@ -59,8 +58,7 @@ def _throughput(quick: bool, log, work: Path) -> list[Figure]:
 
 
 def _cmd_times(args: list[str], runs: int, cwd: Path, warmup: int = 1) -> list[float]:
-    env = dict(os.environ)
-    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    env = child_env()
     out = []
     for i in range(warmup + runs):
         t = clock()

@@ -29,7 +29,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .common import Figure, clock, cpu, median, percentile
+from .common import Figure, child_env, clock, cpu, median, percentile
 from .scripts import generate
 
 LATENCY_TARGET = 0.050   # seconds, for a 1,000-line file
@@ -39,7 +39,7 @@ class _Client:
     """A blocking JSON-RPC client over a server's stdin/stdout."""
 
     def __init__(self):
-        env = dict(os.environ)
+        env = child_env()
         self.proc = subprocess.Popen([sys.executable, "-m", "pointing.runtime.lsp"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=subprocess.DEVNULL, env=env)

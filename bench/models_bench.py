@@ -9,13 +9,12 @@ the whole command, from the interpreter's start to its exit.
 """
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from .common import Figure, clock, cpu, median
+from .common import Figure, child_env, clock, cpu, median
 from .trees import build
 
 SAVE_TARGET = 1.0     # s, at 10⁵ nodes
@@ -65,19 +64,19 @@ def _models(quick: bool, log, work: Path) -> list[Figure]:
     figs.append(Figure("models", f"load, {n:,}-node model (s)", t, "s",
                        ("<=", LOAD_TARGET * scale), fmt="{:.3f}",
                        extra={"nodes": n, "times_s": times, "cpu_times_s": cpus}))
-    env = dict(os.environ)
-    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    env = child_env()
     out = work / "model.al"
     times, cpus = [], []
-    for _ in range(repeats):
+    for i in range(repeats + 1):          # the first is a warm-up, not counted
         c = _child_cpu()
         t = clock()
         p = subprocess.run([sys.executable, "-m", "pointing.runtime.cli", "al", str(path),
                             "-o", str(out)], capture_output=True, text=True, env=env)
-        times.append(clock() - t)
-        cpus.append(_child_cpu() - c)
         if p.returncode != 0:
             raise RuntimeError(f"ptr al exited {p.returncode}: {p.stderr[-2000:]}")
+        if i:
+            times.append(clock() - t)
+            cpus.append(_child_cpu() - c)
     t = median(times)
     log(f"  ptr al of the saved {n:,}-node model: median {t:.3f} s "
         f"(CPU time {median(cpus):.3f} s, user + system; {out.stat().st_size:,} bytes of AL)")

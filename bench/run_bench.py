@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .common import Figure, median
+from .common import Figure, child_env, median
 from .scripts import generate, statement_count
 
 TARGET = 30_000      # statements per second
@@ -26,8 +26,7 @@ FLAT = 0.8           # the rate at the largest script over the rate at the small
 
 
 def _child(path: Path, arm: bool) -> dict:
-    env = dict(os.environ)
-    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    env = child_env()
     args = [sys.executable, "-m", "bench.run_child", str(path)] + ([] if arm else ["--no-arm"])
     p = subprocess.run(args, capture_output=True, text=True, env=env,
                        cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

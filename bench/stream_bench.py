@@ -21,7 +21,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .common import Figure, clock, cpu, median
+from .common import Figure, child_env, clock, cpu, median
 
 RSS_RATIO_TARGET = 1.2     # peak RSS at the larger size over the smaller
 THROUGHPUT_TARGET = 0.9    # streamed check's statements per second over the whole-text check's
@@ -72,7 +72,7 @@ def peak_rss(args: list[str], cwd: Path) -> tuple[float, float, float]:
     """(peak RSS in MiB, CPU seconds, wall seconds) of a child that runs ``ptr ARGS`` (or
     ``-c CODE ARGS``)."""
     hwm = cwd / "hwm.txt"
-    env = dict(os.environ, PTR_BENCH_HWM=str(hwm))
+    env = child_env(PTR_BENCH_HWM=str(hwm))
     t = clock()
     p = subprocess.Popen([sys.executable, "-c", HWM, *args], cwd=cwd, env=env,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
