@@ -1,4 +1,4 @@
-"""The PTR abstract syntax tree: frozen, slotted dataclasses.
+"""The PTR abstract syntax tree: frozen, slotted records (:mod:`pointing.lang.record`).
 
 Every node has a ``pos`` (where it starts in its source) that equality and
 hashing ignore, so two parses of differently spelled text compare equal when
@@ -12,10 +12,8 @@ default (see :mod:`pointing.lang.registers`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Union
-
 from .errors import NOWHERE, Pos
+from .record import field, record
 
 CURSORS = "NDPRMTK"
 SYSTEM_NAMES = ("WORLD", "FIDUCIAL", "ARM", "POINTER")  # the system's own nodes
@@ -28,23 +26,23 @@ def _pos():
 
 
 # -- operands ------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
+@record
 class Number:
     value: float
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Param:
     """``$name`` in a macro body; replaced by the call's argument on expansion."""
     name: str  # without the $, upper case
     pos: Pos = _pos()
 
 
-Atom = Union[Number, Param]
+Atom = Number | Param
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class VectorLit:
     x: Atom
     y: Atom
@@ -52,7 +50,7 @@ class VectorLit:
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class TransLit:
     w: Atom
     theta: Atom
@@ -67,7 +65,7 @@ class TransLit:
         return (self.w, self.theta, self.phi, self.x, self.y, self.z)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Register:
     """``a:`` / ``n:`` as an operand; ``pop`` for ``o:↑`` / ``n:↑``."""
     reg: str
@@ -75,7 +73,7 @@ class Register:
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Name:
     """A node spec by name: ``bore`` or ``bracket.bore`` (parts upper case).
 
@@ -88,24 +86,24 @@ class Name:
         return ".".join(self.parts)
 
 
-Spec = Union[Name, Register, Param]
+Spec = Name | Register | Param
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class RelLoc:
     """``@spec``: the node's XF (location relative to its parent)."""
     spec: Spec
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class AbsLoc:
     """``|spec``: the node's absolute location."""
     spec: Spec
     pos: Pos = _pos()
 
 
-Source = Union[Number, Param, VectorLit, TransLit, Register, Name, RelLoc, AbsLoc]
+Source = Number | Param | VectorLit | TransLit | Register | Name | RelLoc | AbsLoc
 
 
 # -- statements ----------------------------------------------------------------
@@ -113,7 +111,7 @@ def _via():
     return field(default=(), compare=False, hash=False, repr=False)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Assign:
     """``c:←spec`` (push a cursor) or ``s:←value`` (push onto a stack)."""
     target: str | None
@@ -122,7 +120,7 @@ class Assign:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Pop:
     """``c:↑`` / ``s:↑``; ``k:↑`` unkills."""
     target: str | None
@@ -130,14 +128,14 @@ class Pop:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Exchange:
     target: str | None
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Navigate:
     """``c:∧∨<>``: moves, each one of 'dad', 'son', 'ybro', 'ebro'."""
     target: str | None
@@ -146,7 +144,7 @@ class Navigate:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Op:
     """An operator of the arithmetic section or a motion (``amove``, ``dmove``).
 
@@ -159,83 +157,83 @@ class Op:
     axes: str | None = None
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Store:
     """``@spec←value`` (relative), ``|spec←value`` or ``spec←value`` (absolute)."""
-    dest: Union[RelLoc, AbsLoc, Name, Param]
+    dest: RelLoc | AbsLoc | Name | Param
     source: Source
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class New:
-    name: Union[str, Param]
+    name: str | Param
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Affix:
     how: str  # 'rigid' | 'nonrigid' | 'independent'
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Kill:
     spec: Spec | None
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Copy:
     spec: Spec | None
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Merge:
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Purge:
     """``purge``: empty K: for good (the memo: a "purge the kill stack" operation)."""
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Free:
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Joy:
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Save:
     path: str
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Load:
     path: str
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Al:
     path: str | None
     pos: Pos = _pos()
@@ -246,38 +244,38 @@ class Al:
 EXPORT_FORMATS = ("sdf", "urdf", "directives", "tf")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Export:
     """``export FORMAT [file]`` (an extension): the structure at N: in another format."""
-    format: Union[str, Param]  # one of EXPORT_FORMATS, or a macro parameter
+    format: str | Param  # one of EXPORT_FORMATS, or a macro parameter
     path: str | None
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Use:
     path: str
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Edit:
     """``edit lhs``: interactive only."""
-    lhs: Union[RelLoc, AbsLoc, Name, Register, Param]
+    lhs: RelLoc | AbsLoc | Name | Register | Param
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Print:
     source: Source
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Show:
     spec: Spec | None
     pos: Pos = _pos()
@@ -291,26 +289,26 @@ SPEED_DEFAULT = 0.1
 SPEED_RANGE = "set speed takes a fraction of the arm's maximum speed, more than 0 and at most 1"
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Set:
     """``set units inches|cm|mm|m``, ``set noise SIGMA``, ``set seed N``, ``set speed FRACTION``
     (an extension: the speed of computer-made motions, a fraction of the arm's maximum)."""
     setting: str  # 'units' | 'noise' | 'seed' | 'speed'
-    value: Union[str, Number, Param]
+    value: str | Number | Param
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class HandTouch:
-    frame: Union[str, Param]
+    frame: str | Param
     offset: VectorLit | None
     pos: Pos = _pos()
     via: tuple = _via()
     direction: VectorLit | None = None  # ``from v dx dy dz``: the shaft, tip first (extension)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Fit:
     """``s:fit KIND N`` (an extension): pop N vectors, push the fitted trans.  ``counts`` is
     ``(N,)``, or ``(I, J, K)`` for ``frame``; ``axes`` is ``frame``'s construct letters."""
@@ -322,15 +320,15 @@ class Fit:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Calibrate:
     """``calibrate N`` (an extension): N touches of one point solve POINTER's tip offset."""
-    count: Union[Number, Param]
+    count: Number | Param
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Refit:
     """``refit [spec]`` (an extension): recompute the structure's locations from evidence."""
     spec: Spec | None
@@ -338,48 +336,48 @@ class Refit:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class HandJoints:
     values: tuple  # six atoms
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class HandBend:
     offset: VectorLit
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class HandList:
     """``hand`` alone: list the queued operator actions (an extension)."""
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class HandClear:
     """``hand clear``: empty the queue of operator actions (an extension)."""
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Scene:
     pos: Pos = _pos()
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Word:
     """A bare word given as a macro argument (a name or a file)."""
     text: str
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class MacroCall:
     name: str
     args: tuple  # Number | Name | Param | Word (a quoted string)
@@ -387,7 +385,7 @@ class MacroCall:
     via: tuple = _via()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class MacroDef:
     name: str
     params: tuple[str, ...]
@@ -397,19 +395,20 @@ class MacroDef:
     via: tuple = _via()
 
 
-Statement = Union[Assign, Pop, Exchange, Navigate, Op, Store, New, Affix, Kill, Copy, Merge, Purge,
-                  Free, Joy, Save, Load, Al, Export, Use, Edit, Print, Show, Set, HandTouch,
-                  HandJoints, HandBend, Scene, Fit, Calibrate, Refit, MacroCall, MacroDef]
+Statement = (Assign | Pop | Exchange | Navigate | Op | Store | New | Affix | Kill | Copy | Merge
+             | Purge | Free | Joy | Save | Load | Al | Export | Use | Edit | Print | Show | Set
+             | HandTouch | HandJoints | HandBend | Scene | Fit | Calibrate | Refit | MacroCall
+             | MacroDef)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Comment:
     """A ``{ … }`` or ``# …`` comment, kept so that ``ptr fmt`` can put it back."""
     text: str
     pos: Pos = _pos()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Program:
     statements: tuple
     source: object = field(default=None, compare=False, hash=False, repr=False)

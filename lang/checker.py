@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from pathlib import Path
-from typing import Sequence
+from collections.abc import Sequence
 
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError

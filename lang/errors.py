@@ -9,13 +9,14 @@ bad input.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+
+from .record import record
 
 #: At most this many characters of a source line are quoted under an error.
 MAX_EXCERPT = 160
 #: A run of non-blank characters in a message longer than this is cut (a million-digit number).
 MAX_WORD = 200
-_LONG_WORD = re.compile(r"\S{%d,}" % (MAX_WORD + 1))
+_LONG_WORD = r"\S{%d,}" % (MAX_WORD + 1)   # compiled when first used (by re, which keeps it)
 # C0 controls shown as their Unicode pictures (one column each, so the caret stays right)
 _VISIBLE = {c: 0x2400 + c for c in range(32) if c != 9}
 _VISIBLE[127] = 0x2421
@@ -31,7 +32,7 @@ def clip(text: str, n: int = 40) -> str:
 def _clip_words(message: str) -> str:
     if not message or len(message) <= MAX_WORD:
         return message
-    return _LONG_WORD.sub(lambda m: clip(m.group(0), 60), message)
+    return re.sub(_LONG_WORD, lambda m: clip(m.group(0), 60), message)
 
 
 class Source:
@@ -59,7 +60,7 @@ class Source:
         return f"Source({self.name!r})"
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Pos:
     """A place in a source text: 1-based line and column."""
 
@@ -97,24 +98,42 @@ class Pos:
 NOWHERE = Pos(None, 0, 0)
 
 
-@dataclass
 class PtrError(Exception):
     """An error in the user's input, with where it happened.
 
     ``via`` lists macro call sites, innermost first, for errors raised while
-    running a statement that came from a macro body.
+    running a statement that came from a macro body.  Its fields (``message pos hint
+    via severity``) may be changed; two errors are equal when they are of the same class
+    and all their fields are (so an error is not hashable).
     """
 
     message: str
-    pos: Pos = NOWHERE
-    hint: str = ""
-    via: tuple = field(default=())
-    severity: str = "error"
+    pos: Pos
+    hint: str
+    via: tuple
+    severity: str
+    __match_args__ = ("message", "pos", "hint", "via", "severity")
 
-    def __post_init__(self) -> None:
-        self.message = _clip_words(self.message)
-        self.hint = _clip_words(self.hint)
+    def __init__(self, message: str, pos: Pos = NOWHERE, hint: str = "", via: tuple = (),
+                 severity: str = "error") -> None:
+        self.message = _clip_words(message)
+        self.pos = pos
+        self.hint = _clip_words(hint)
+        self.via = via
+        self.severity = severity
         Exception.__init__(self, self.message)
+
+    def __eq__(self, other):
+        if other.__class__ is self.__class__:
+            return (self.message, self.pos, self.hint, self.via, self.severity) == \
+                (other.message, other.pos, other.hint, other.via, other.severity)
+        return NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        return (f"{self.__class__.__qualname__}(message={self.message!r}, pos={self.pos!r}, "
+                f"hint={self.hint!r}, via={self.via!r}, severity={self.severity!r})")
 
     def __str__(self) -> str:
         return self.render()
@@ -164,7 +183,7 @@ def _in_library(pos: Pos) -> bool:
     return pos.source is not None and getattr(pos.source, "library", False)
 
 
-_NAME_AT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_NAME_AT = r"[A-Za-z][A-Za-z0-9_]*"   # compiled when first used (by re, which keeps it)
 
 
 def _called_name(call: Pos) -> str:
@@ -172,7 +191,7 @@ def _called_name(call: Pos) -> str:
     the source is not at hand."""
     if call.source is None:
         return ""
-    m = _NAME_AT.match(call.source.line(call.line), max(call.col - 1, 0))
+    m = re.compile(_NAME_AT).match(call.source.line(call.line), max(call.col - 1, 0))
     return m.group(0).lower() if m else ""
 
 

@@ -18,6 +18,7 @@ import re
 from . import ast as A
 from .fileio import package_folder
 from .errors import Pos, Source
+from .record import fields
 
 # The grammar's regular-expression terminals and ignored text, as this module reads them.  If
 # grammar/ptr.lark says anything else, the fast path turns itself off (Lark parses every text,
@@ -100,20 +101,26 @@ _TOKEN = re.compile(r"""[ \t\f\r]*(?:
 # the NUMBER token the master expression reads there (no alternative before NUMBER can start
 # with a digit, a sign or a point), and an atomic group never gives back what it took, so the
 # match splits the text into the same tokens (Python 3.11's atomic groups; without them, off).
+# Compiled when first needed (a millisecond at start-up).
 _NUM = r"[ \t\f\r]*(?>([+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?))"
-try:
-    _NUMS3, _NUMS6 = re.compile(_NUM * 3), re.compile(_NUM * 6)
-except re.error:  # pragma: no cover - Python 3.10
-    _NUMS3 = _NUMS6 = None
+_NUMS: dict = {}     # 3 or 6 → the expression of that many numbers in a row, or None
+
+
+def _numbers_re(k: int):
+    try:
+        return re.compile(_NUM * k)
+    except re.error:  # pragma: no cover - Python 3.10
+        return None
 _PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
 _NUMBERISH = re.compile(r"[0-9.]")
 
 
 # -- fast constructors ---------------------------------------------------------------
-# A frozen dataclass's __init__ sets each field through object.__setattr__ with its keyword
-# machinery; these set the slots directly (the same object, every field set, in about half
-# the time).  ``_check_makers`` verifies once that each maker sets exactly its class's fields,
-# else the fast path stays off (and tests/test_fastparse.py fails).
+# A record's __init__ sets each field through its slot's setter, as these makers do, after
+# the call's handling of keywords and defaults; these set the slots directly (the same
+# object, every field set, in less time).  ``_check_makers`` verifies once that each maker
+# sets exactly its class's fields, else the fast path stays off (and tests/test_fastparse.py
+# fails).
 _new = object.__new__
 _MAKERS: list = []   # (class, the field names a maker sets)
 
@@ -244,8 +251,7 @@ def _check_makers() -> bool:
     """Whether every maker sets exactly the fields of its class, in order (once)."""
     global _makers_ok
     if _makers_ok is None:
-        import dataclasses
-        _makers_ok = all(tuple(f.name for f in dataclasses.fields(cls)) == names
+        _makers_ok = all(fields(cls) == names
                          for cls, names in _MAKERS)
     return _makers_ok
 
@@ -665,14 +671,18 @@ class _Fast:
         raise _Bail
 
     def vector(self, pos: Pos) -> A.VectorLit:
-        nums = self.numbers(_NUMS3)
+        nums = self.numbers(3)
         if nums is not None:
             return A.VectorLit(*nums, pos=pos)
         return A.VectorLit(self.atom(), self.atom(), self.atom(), pos=pos)
 
-    def numbers(self, pattern) -> list | None:
-        """The Numbers of the literal that starts here, read in one match; None if the text
-        there is anything else (then the atoms are read one by one)."""
+    def numbers(self, k: int) -> list | None:
+        """The ``k`` Numbers of the literal that starts here, read in one match; None if the
+        text there is anything else (then the atoms are read one by one)."""
+        try:
+            pattern = _NUMS[k]
+        except KeyError:
+            pattern = _NUMS[k] = _numbers_re(k)
         if self.peeked or pattern is None:
             return None
         m = pattern.match(self.text, self.i)
@@ -708,7 +718,7 @@ class _Fast:
             if low == "v":
                 return self.vector(p)
             if low == "t":
-                nums = self.numbers(_NUMS6)
+                nums = self.numbers(6)
                 if nums is not None:
                     return _TransLit(*nums, p)
                 a = self.atom

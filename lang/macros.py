@@ -34,10 +34,9 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from . import ast as A
 from . import fileio
@@ -46,6 +45,7 @@ from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
 from .parser import RESERVED, parse
 from .spelling import did_you_mean
 from .numbers import fmt_number
+from .record import replace
 
 __all__ = ["MacroTable", "Expander", "builtin_table", "library_folder", "find_library"]
 
@@ -65,12 +65,32 @@ def library_folder():
 
 
 # -- the table -----------------------------------------------------------------
-@dataclass
 class MacroTable:
-    """Macro name (upper case) → definition; remembers which are the built-in ones."""
+    """Macro name (upper case) → definition; remembers which are the built-in ones.  Two
+    tables are equal when they hold the same definitions and the same built-in names."""
 
-    _defs: dict = field(default_factory=dict)
-    _builtin: set = field(default_factory=set)
+    __match_args__ = ("_defs", "_builtin")
+
+    def __init__(self, _defs: dict | None = None, _builtin: set | None = None):
+        self._defs = {} if _defs is None else _defs
+        self._builtin = set() if _builtin is None else _builtin
+
+    def __eq__(self, other):
+        if other.__class__ is self.__class__:
+            return (self._defs, self._builtin) == (other._defs, other._builtin)
+        return NotImplemented
+
+    __hash__ = None
+
+    def __getattr__(self, name: str):
+        # Only for a table of builtin_table() whose built-in macros are not read yet: they
+        # are read (parsed from the library) when the table is first looked at, so that a
+        # script that uses no macro does not wait for them.
+        if name in ("_defs", "_builtin") and "_defs" not in self.__dict__:
+            defs = {d.name: d for d in _builtin_defs()}
+            self._defs, self._builtin = defs, set(defs)
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def define(self, mdef: A.MacroDef) -> list[PtrError]:
         """Define (or redefine) a macro.  Raises PtrError if the definition is bad
@@ -128,18 +148,18 @@ def _params_used(node, out: list) -> None:
         p = _path_param(node.path)
         if p is not None:
             out.append(A.Param(p, node.pos))
-    elif hasattr(node, "__dataclass_fields__"):
-        for name in node.__dataclass_fields__:
+    elif hasattr(node, "__record_fields__"):
+        for name in node.__record_fields__:
             if name not in ("pos", "via"):
                 _params_used(getattr(node, name), out)
 
 
-_PATH_PARAM = re.compile(r"\$([A-Za-z][A-Za-z0-9_]*)")
+_PATH_PARAM = r"\$([A-Za-z][A-Za-z0-9_]*)"   # compiled when first used (by re, which keeps it)
 
 
 def _path_param(path: str | None) -> str | None:
     """A path that is exactly ``$name`` is a parameter; returns NAME or None."""
-    m = _PATH_PARAM.fullmatch(path) if path else None
+    m = re.fullmatch(_PATH_PARAM, path) if path else None
     return m.group(1).upper() if m else None
 
 
@@ -173,12 +193,9 @@ def _builtin_defs() -> tuple:
 
 
 def builtin_table() -> MacroTable:
-    """A fresh table holding the built-in macros (setfid, record, dx dy dz, x y z)."""
-    t = MacroTable()
-    for d in _builtin_defs():
-        t._defs[d.name] = d
-        t._builtin.add(d.name)
-    return t
+    """A fresh table holding the built-in macros (setfid, record, dx dy dz, x y z); they are
+    read from the library when the table is first looked at."""
+    return MacroTable.__new__(MacroTable)
 
 
 # -- substitution --------------------------------------------------------------
@@ -330,7 +347,7 @@ def _with_via(st, via: tuple):
     cls = type(st)
     names = _FIELDS.get(cls)
     if names is None:
-        names = _FIELDS[cls] = tuple(f for f in cls.__dataclass_fields__ if f != "via")
+        names = _FIELDS[cls] = tuple(f for f in cls.__record_fields__ if f != "via")
     new = object.__new__(cls)
     for n in names:
         object.__setattr__(new, n, getattr(st, n))

@@ -12,12 +12,11 @@ import gc
 import math
 import re
 from functools import lru_cache
-from importlib import resources
-
 
 from . import ast as A
 from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
 from .fastparse import parse_fast
+from .fileio import package_folder
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
@@ -69,7 +68,7 @@ def _import_lark() -> None:
 @lru_cache(maxsize=1)
 def _parser():
     _import_lark()
-    text = (resources.files("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+    text = (package_folder("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
     return Lark(text, parser="lalr", lexer="contextual", transformer=_BUILD,
                 maybe_placeholders=False, cache=True,
                 lexer_callbacks={"COMMENT": _comments.append})

@@ -26,18 +26,19 @@ import bisect
 import copy
 import re
 import zlib
-from dataclasses import dataclass
+from functools import lru_cache
 
 from . import ast as A
 from .errors import Pos, PtrSyntaxError, Source
 from .parser import parse
+from .record import record
 
 __all__ = ["IncrementalParser", "LineIndex", "Recovered", "Span", "parse_all", "statements"]
 
 MAX_ERRORS = 200  # past this many syntax errors the rest of a text is one error's worth
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Span:
     """One top-level statement's text: ``text[start:end]`` (``end`` is the offset of the
     separator after it, or the end of the text); ``macro`` is 'line', 'block', 'open' (a
@@ -47,10 +48,25 @@ class Span:
     macro: str = ""
 
 
-@dataclass
 class Recovered:
-    program: A.Program
-    errors: list  # PtrSyntaxError, in the order of the text
+    """What :func:`parse_all` gives: ``program`` and ``errors`` (PtrSyntaxError, in the
+    order of the text).  Equal to another with the same program and errors."""
+
+    __match_args__ = ("program", "errors")
+
+    def __init__(self, program: A.Program, errors: list):
+        self.program = program
+        self.errors = errors
+
+    def __eq__(self, other):
+        if other.__class__ is self.__class__:
+            return (self.program, self.errors) == (other.program, other.errors)
+        return NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        return f"{self.__class__.__qualname__}(program={self.program!r}, errors={self.errors!r})"
 
     @property
     def ok(self) -> bool:
@@ -58,8 +74,11 @@ class Recovered:
 
 
 # Only what can move a statement boundary: comments, strings, separators, '=', and
-# the words macro/end (as whole words).
-_SCAN = re.compile(r"""
+# the words macro/end (as whole words).  Compiled when first used: a text that parses needs
+# no scan, and compiling it costs milliseconds at start-up.
+@lru_cache(maxsize=1)
+def _scan() -> re.Pattern:
+    return re.compile(r"""
     (?P<comment>\{[^}]*\}?|\#[^\n]*)
   | (?P<string>"[^"\n]*"?)
   | (?P<sep>[\n;])
@@ -76,7 +95,7 @@ def statements(text: str) -> list[Span]:
     kind = ""             # '', 'header' (macro, no '=' yet), 'line', 'block', 'ended'
     body_start = False    # inside a block: nothing yet in the current body statement
     last = 0              # end of the last token the scanner looked at
-    for m in _SCAN.finditer(text):
+    for m in _scan().finditer(text):
         s = m.start()
         gap = text[last:s]
         if gap.strip():   # something (a name, a symbol …) between the tokens
@@ -392,9 +411,10 @@ def _move(node, dl: int, source: Source):
         return tuple(_move(x, dl, source) for x in node)
     names = _FIELDS.get(t)
     if names is None:
-        if not hasattr(t, "__dataclass_fields__"):
+        names = getattr(t, "__record_fields__", None)
+        if names is None:
             return node          # str, float, None …
-        names = _FIELDS[t] = tuple(t.__dataclass_fields__)
+        _FIELDS[t] = names
     new = object.__new__(t)
     for n in names:
         object.__setattr__(new, n, _move(getattr(node, n), dl, source))

@@ -16,12 +16,11 @@ At the start the defaults are N:, A:, and N: as the last register named.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from . import ast as A
+from .record import record
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Defaults:
     cursor: str = "N"
     stack: str = "A"

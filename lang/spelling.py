@@ -14,7 +14,7 @@ Nothing is offered when nothing is close.
 """
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 __all__ = ["distance", "allowance", "close", "did_you_mean"]
 

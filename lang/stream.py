@@ -35,10 +35,13 @@ closed makes the rest of the text one comment, which is held), not by the number
 from __future__ import annotations
 
 import struct
-import tempfile
 from collections import deque
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Iterable, Iterator, Sequence, TextIO
+
+TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
+if TYPE_CHECKING:
+    from typing import TextIO
 
 from . import ast as A
 from .checker import EXPANDS, _Checker, _State, check_expanded
@@ -211,7 +214,7 @@ def _last_line(node, hi: int) -> int:
         for x in node:
             hi = _last_line(x, hi)
         return hi
-    fields = getattr(t, "__dataclass_fields__", None)
+    fields = getattr(t, "__record_fields__", None)
     if fields:
         for n in fields:
             hi = _last_line(getattr(node, n), hi)
@@ -303,6 +306,7 @@ class _Queue:
         self.base, self.hot = self.tail, []
         if len(self.mem) > QUEUE_RECORDS:
             if self.disk is None:
+                import tempfile
                 self.disk = tempfile.TemporaryFile(prefix="ptr-check-queue-")
             self.disk.seek(0, 2)
             for anchor, text in self.mem:
@@ -388,7 +392,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     run = checker.run
     problems = checker.problems
     syntax: list[str] = []
-    spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
+    spool = None    # made at the first problem (tempfile costs milliseconds to import)
     errors = warnings = 0
     budget = MAX_ERRORS
     index = 0
@@ -426,6 +430,9 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                 if tp is not A.MacroCall:   # a definition or use: its positions live on
                     stmt = _defined(stmt, t)
                 check_expanded(checker, expander, stmt, base_dir)
+            if problems and spool is None:
+                import tempfile
+                spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
             for anchor, _, e in problems:
                 warn = e.severity == "warning"
                 warnings += warn
@@ -438,11 +445,12 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
         # each action never carried out after the findings of its own statement.
         for s in syntax:
             print(s, file=out)
-        spool.seek(0)
+        if spool is not None:
+            spool.seek(0)
         waiting = queue.waiting()
         w = next(waiting, None)
         while True:
-            r = _read(spool)
+            r = _read(spool) if spool is not None else None
             if r is None:
                 break
             while w is not None and w[0] < r[0]:
@@ -455,6 +463,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
             warnings += 1
             w = next(waiting, None)
     finally:
-        spool.close()
+        if spool is not None:
+            spool.close()
         queue.close()
     return errors, warnings

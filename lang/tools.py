@@ -31,8 +31,12 @@ allowed).  Bad input never ends in a Python traceback.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence, TextIO
+
+TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
+if TYPE_CHECKING:
+    from typing import TextIO
 
 from . import fileio
 from .errors import PtrError

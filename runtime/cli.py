@@ -13,7 +13,6 @@ Drake is imported only by the commands that need the arm (run, repl).
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -26,6 +25,7 @@ COMMANDS = ("run", "check", "fmt", "al", "lsp", "doc", "export", "repl")
 def _parser(only: str | None = None) -> argparse.ArgumentParser:
     """The command line's parser; with ``only`` (a command named first on the line), only
     that command's subparser is built (argparse's help texts cost milliseconds to set up)."""
+    import argparse
     p = argparse.ArgumentParser(
         prog="ptr",
         description="The pointing system (Grossman & Taylor, Stanford AIM-274): build AL world "
@@ -168,6 +168,7 @@ def _export_format(text: str) -> str:
     from pointing.lang.ast import EXPORT_FORMATS
     fmt = text.lower()
     if fmt not in EXPORT_FORMATS:
+        import argparse
         raise argparse.ArgumentTypeError(f"there is no export format {text!r} "
                                          f"(formats are: {', '.join(EXPORT_FORMATS)})")
     return fmt
@@ -176,15 +177,32 @@ def _export_format(text: str) -> str:
 def _export_spec(text: str) -> tuple[str, str]:
     fmt, sep, path = text.partition(":")
     if not sep or not path:
+        import argparse
         raise argparse.ArgumentTypeError(f"{text!r} is not FORMAT:FILE (as in sdf:cell.sdf)")
     return _export_format(fmt), path
+
+
+def _plain_files(argv: list[str]):
+    """``ptr check FILE…`` or ``ptr fmt FILE…`` with no option: the arguments the parser
+    would give (without argparse, which takes milliseconds to import and set up); None for
+    any other command line (an argument that begins with ``-``, other than ``-`` itself,
+    goes to the parser)."""
+    if argv[0] not in ("check", "fmt") or len(argv) < 2:
+        return None
+    for a in argv[1:]:
+        if a.startswith("-") and a != "-":
+            return None
+    from types import SimpleNamespace
+    if argv[0] == "check":
+        return SimpleNamespace(command="check", files=argv[1:])
+    return SimpleNamespace(command="fmt", files=argv[1:], ascii=False, unicode=False, check=False)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         argv.insert(0, "repl")  # `ptr --no-arm` is `ptr repl --no-arm`
-    args = _parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
+    args = _plain_files(argv) or _parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     cmd = args.command or "repl"
     try:
         if cmd == "check":

@@ -6,7 +6,6 @@ error message is Lark's).  Checked on the shipped programs, the benchmark's gene
 scripts, and random texts made of the language's tokens and near misses."""
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import pytest
@@ -16,6 +15,7 @@ from hypothesis import strategies as st
 from pointing.lang import ast as A
 from pointing.lang.errors import Pos, PtrError, Source
 from pointing.lang import fastparse
+from pointing.lang.record import fields, is_record
 from pointing.lang.parser import RESERVED, parse, parse_lark
 
 from test_parse_fuzz import MEMO_LINES, TOKENS
@@ -25,13 +25,13 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def dump(x):
     """Everything of an AST, positions included (AST equality ignores them)."""
-    if dataclasses.is_dataclass(x):
+    if is_record(x):
         out = [type(x).__name__]
-        for f in dataclasses.fields(x):
-            v = getattr(x, f.name)
-            if f.name == "pos":
+        for name in fields(x):
+            v = getattr(x, name)
+            if name == "pos":
                 out.append(("pos", v.line, v.col, v.source.name if v.source else None))
-            elif f.name == "source" and isinstance(x, A.Program):
+            elif name == "source" and isinstance(x, A.Program):
                 out.append(v.name if v else None)
             else:
                 out.append(dump(v))

@@ -9,6 +9,7 @@ from pointing.lang.checker import check_text
 from pointing.lang.errors import PtrSyntaxError
 from pointing.lang.formatter import format_statement
 from pointing.lang.parser import parse
+from pointing.lang.record import fields, is_record
 from pointing.lang.recover import parse_all, statements
 from test_formatter import statement as random_statement
 
@@ -152,11 +153,11 @@ def _positions(node, out):
     if isinstance(node, tuple):
         for x in node:
             _positions(x, out)
-    elif hasattr(node, "__dataclass_fields__"):
+    elif is_record(node):
         pos = getattr(node, "pos", None)
         if pos is not None:
             out.append((type(node).__name__, pos.line, pos.col))
-        for name in node.__dataclass_fields__:
+        for name in fields(node):
             if name not in ("pos",):
                 _positions(getattr(node, name), out)
     return out
