@@ -31,7 +31,7 @@ import stat
 from pathlib import Path
 
 __all__ = ["FileProblem", "LIMITS", "iter_bytes", "read_bytes", "read_text", "write_atomic",
-           "check_name", "TMP_MARK", "package_folder"]
+           "check_name", "TMP_MARK", "package_folder", "BOM", "NotUTF8", "decode_utf8"]
 
 MiB = 1024 * 1024
 #: The largest file of each kind that is read, in bytes.
@@ -151,14 +151,41 @@ def read_bytes(path, kind: str = "script") -> bytes:
     return b"".join(iter_bytes(path, kind))
 
 
+BOM = b"\xef\xbb\xbf"   # UTF-8's byte-order mark, allowed at the start of a text file
+
+
+class NotUTF8(ValueError):
+    """Bytes that are not UTF-8 text: ``byte`` is the offset of the first bad byte in the
+    file (a byte-order mark counted), ``line`` its line (1-based)."""
+
+    def __init__(self, byte: int, line: int):
+        self.byte, self.line = byte, line
+        self.reason = f"it is not UTF-8 text (byte {byte}, line {line})"
+        super().__init__(self.reason)
+
+
+def decode_utf8(data: bytes, errors: str = "strict", *, first: bool = True,
+                offset: int = 0, lines: int = 0) -> str:
+    """The UTF-8 text of ``data``, a byte-order mark at its start dropped (when ``first``:
+    the piece is the file's beginning).  Bytes that are not UTF-8 raise :class:`NotUTF8`
+    with their place in the file: ``offset`` bytes and ``lines`` line breaks come before
+    ``data`` (a file decoded piece by piece).  The one place where a file's text is decoded
+    (scripts, libraries, AL files), so that every reader counts the mark alike."""
+    skip = 3 if first and data.startswith(BOM) else 0
+    try:
+        return (data[skip:] if skip else data).decode("utf-8", errors)
+    except UnicodeDecodeError as e:
+        at = skip + e.start     # e.start counts from after the mark
+        raise NotUTF8(offset + at, lines + data.count(b"\n", 0, at) + 1) from None
+
+
 def read_text(path, kind: str = "script", errors: str = "strict") -> str:
     """A regular file's UTF-8 text (a byte-order mark is dropped)."""
     data = read_bytes(path, kind)
     try:
-        return data.decode("utf-8-sig", errors)
-    except UnicodeDecodeError as e:
-        line = data[:e.start].count(b"\n") + 1
-        raise FileProblem(path, f"it is not UTF-8 text (byte {e.start}, line {line})") from None
+        return decode_utf8(data, errors)
+    except NotUTF8 as e:
+        raise FileProblem(path, e.reason) from None
 
 
 # -- writing ---------------------------------------------------------------------

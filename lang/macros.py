@@ -433,12 +433,12 @@ class Expander:
             return
         try:
             if isinstance(f, Path):  # a regular file, no larger than a script may be
-                text = fileio.read_bytes(f, "script").decode("utf-8")
+                text = fileio.decode_utf8(fileio.read_bytes(f, "script"))
             else:  # the built-in library, inside the package
-                text = f.read_bytes().decode("utf-8")
-        except UnicodeDecodeError as e:
-            raise PtrError(f"cannot read the library {shown}: it is not UTF-8 text "
-                           f"(byte {e.start})", use.pos, via=use.via) from None
+                text = fileio.decode_utf8(f.read_bytes())
+        except fileio.NotUTF8 as e:
+            raise PtrError(f"cannot read the library {shown}: {e.reason}", use.pos,
+                           via=use.via) from None
         except fileio.FileProblem as e:
             raise PtrError(f"cannot read the library {shown}: {e.reason}", use.pos,
                            via=use.via) from None

@@ -69,19 +69,17 @@ def read_script(path: str, stdin=None) -> tuple[str, str]:
             data = fileio.read_bytes(path, "script")
         except fileio.FileProblem as e:
             raise Unreadable(str(e)) from None
-    bom = 3 if data.startswith(BOM) else 0
     try:
-        return name, data.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise _not_utf8(name, bom + e.start, data.count(b"\n", 0, bom + e.start) + 1) from None
+        return name, fileio.decode_utf8(data)
+    except fileio.NotUTF8 as e:
+        raise _not_utf8(name, e) from None
 
 
-BOM = b"\xef\xbb\xbf"
 BLOCK = 64 * 1024  # bytes read at a time by ptr check (bigger blocks only hold more text)
 
 
-def _not_utf8(name: str, byte: int, line: int) -> Unreadable:
-    return Unreadable(f"cannot read {name}: it is not UTF-8 text (byte {byte}, line {line})")
+def _not_utf8(name: str, e: fileio.NotUTF8) -> Unreadable:
+    return Unreadable(f"cannot read {name}: {e.reason}")
 
 
 def stream_script(path: str, stdin=None, block: int | None = None):
@@ -161,24 +159,20 @@ def _decoded(blocks, name: str):
             continue
         piece = b"".join(carry + [b[:cut]]) if carry else b[:cut]
         carry = [b[cut:]] if cut < len(b) else []
-        skip = 3 if first and piece.startswith(BOM) else 0
-        first = False
         try:
-            text = (piece[skip:] if skip else piece).decode("utf-8")
-        except UnicodeDecodeError as e:
-            at = skip + e.start
-            raise _not_utf8(name, offset + at, lines + piece.count(b"\n", 0, at) + 1) from None
+            text = fileio.decode_utf8(piece, first=first, offset=offset, lines=lines)
+        except fileio.NotUTF8 as e:
+            raise _not_utf8(name, e) from None
+        first = False
         offset += len(piece)
         lines += piece.count(b"\n")
         yield text
     piece = b"".join(carry)
     if piece or first:
-        skip = 3 if first and piece.startswith(BOM) else 0
         try:
-            yield piece[skip:].decode("utf-8")
-        except UnicodeDecodeError as e:
-            at = skip + e.start
-            raise _not_utf8(name, offset + at, lines + piece.count(b"\n", 0, at) + 1) from None
+            yield fileio.decode_utf8(piece, first=first, offset=offset, lines=lines)
+        except fileio.NotUTF8 as e:
+            raise _not_utf8(name, e) from None
 
 
 def _plural(n: int, word: str) -> str:
