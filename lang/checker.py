@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from itertools import islice
 from pathlib import Path
 from typing import Sequence
 
@@ -61,6 +62,60 @@ class _Fail(Exception):
 
 
 # -- the abstract state --------------------------------------------------------
+class _Actions:
+    """The queue of operator actions, ``(kind, pos, via, anchor)`` each: :meth:`append` at the
+    back, :meth:`popleft` (``free``, ``joy``, ``calibrate``), :meth:`clear` (``hand clear``),
+    its length, and its waiting actions in order when iterated.
+
+    :meth:`mark` and :meth:`rewind` make a macro expansion all-or-nothing without copying the
+    queue: the actions are a list that a pop does not shorten (the queue is ``items[head:]``),
+    so a mark is ``(head, length)``, and a rewind moves ``head`` back and cuts off what was
+    appended since, in time proportional to that.  What was carried out before a mark is
+    dropped when the mark is made (no mark older than the newest may be rewound to)."""
+
+    __slots__ = ("items", "head", "base")
+
+    def __init__(self, items=()):
+        self.items = list(items)
+        self.head = 0       # items[head:] are waiting
+        self.base = 0       # actions dropped from the front of items (marks count them)
+
+    def append(self, action) -> None:
+        self.items.append(action)
+
+    def popleft(self):
+        if self.head >= len(self.items):
+            raise IndexError("pop from an empty queue")
+        self.head += 1
+        return self.items[self.head - 1]
+
+    def clear(self) -> None:
+        self.head = len(self.items)
+
+    def __len__(self) -> int:
+        return len(self.items) - self.head
+
+    def __bool__(self) -> bool:
+        return len(self.items) > self.head
+
+    def __iter__(self):
+        return islice(self.items, self.head, None)
+
+    def mark(self) -> tuple[int, int]:
+        if self.head > 64 and 2 * self.head > len(self.items):   # amortised O(1) a pop
+            del self.items[:self.head]
+            self.base += self.head
+            self.head = 0
+        return self.base + self.head, self.base + len(self.items)
+
+    def rewind(self, mark: tuple[int, int]) -> None:
+        head, end = mark[0] - self.base, mark[1] - self.base
+        if head < 0:
+            raise ValueError("an older mark than the newest cannot be rewound to")
+        self.head = head
+        del self.items[end:]
+
+
 class _State:
     __slots__ = ("stacks", "depth", "defaults", "queue")
 
@@ -69,20 +124,22 @@ class _State:
         self.depth = {c: 1 for c in A.CURSORS}
         self.depth["K"] = 0
         self.defaults = START
-        self.queue: deque = deque()  # (kind, pos, via, anchor)
+        self.queue = _Actions()
 
     def snapshot(self):
+        """The state now, to :meth:`restore` (the stacks are copied, at most 210 values; the
+        queue is marked, not copied)."""
         return ({s: list(v) for s, v in self.stacks.items()}, dict(self.depth), self.defaults,
-                list(self.queue))
+                self.queue.mark())
 
     def restore(self, snap) -> None:
-        stacks, depth, defaults, queue = snap
+        stacks, depth, defaults, mark = snap
         for s, v in stacks.items():
             d = self.stacks[s]
             d.clear()
             d.extend(v)
         self.depth, self.defaults = depth, defaults
-        self.queue = deque(queue)
+        self.queue.rewind(mark)
 
 
 class _Checker:

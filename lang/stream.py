@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, Sequence, TextIO
 
 from . import ast as A
-from .checker import EXPANDS, _Checker, _State, check_expanded
+from .checker import EXPANDS, _Checker, check_expanded
 from .errors import Pos, PtrError, Source
 from .macros import Expander, MacroTable, builtin_table
 from .recover import MAX_ERRORS, _move, parse_all, statements
@@ -340,25 +340,6 @@ class _Queue:
             self.disk.close()
 
 
-class _StreamState(_State):
-    """The checker's state with a :class:`_Queue`: a snapshot marks the queue, not copies it."""
-
-    __slots__ = ()
-
-    def snapshot(self):
-        q, self.queue = self.queue, ()
-        try:
-            return _State.snapshot(self), q.mark()
-        finally:
-            self.queue = q
-
-    def restore(self, snap) -> None:
-        q = self.queue
-        _State.restore(self, snap[0])
-        self.queue = q
-        q.rewind(snap[1])
-
-
 # -- the check -------------------------------------------------------------------------
 def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                  base_dir: Path | None = None, search_path: Sequence[Path] = (),
@@ -380,9 +361,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
         return [(a, e.render()) for a, _, e in tmp.problems]
 
     queue = _Queue(render_waiting)
-    state = _StreamState()
-    state.queue = queue
-    checker.state = state
+    checker.state.queue = queue     # the state's snapshot marks it; a restore rewinds it
     table = table.copy() if table is not None else builtin_table()
     expander = Expander(table, search_path, warn=checker.report)
     run = checker.run
