@@ -155,6 +155,14 @@ class _Text(str):
     """A run's text as the parser reads it; ``off`` lines before its first (a run after the
     first is read after a line break, as the parser meets it in the whole text)."""
 
+    @classmethod
+    def of_run(cls, text: str, line: int, first: bool, name: str) -> "_Text":
+        """The text of the run that begins on the whole text's line ``line``, as
+        :meth:`Runs.take` gives it (``first``: the text's first run), in the file ``name``."""
+        t = cls(text if first else "\n" + text)
+        t.off, t.name = (0 if first else line - 2), name
+        return t
+
     def lines(self) -> list:
         got = self.__dict__.get("_lines")
         if got is None:  # as Source.line counts: only \n ends a line
@@ -381,15 +389,13 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
             if budget <= 0:
                 runs.advance()
                 continue        # the rest is read all the same (it must be UTF-8, …)
-            t = _Text(text if first else "\n" + text)
-            t.off, t.name = (0 if first else line - 2), name
+            t = _Text.of_run(text, line, first, name)
             rec = parse_all(t, name, budget)
             if rec.errors and not sure:   # the quick cut may not hold: cut as the scanner says
                 got = runs.take(careful=True)
                 if got[0] != text:
                     text, line, first, sure = got
-                    t = _Text(text if first else "\n" + text)
-                    t.off, t.name = (0 if first else line - 2), name
+                    t = _Text.of_run(text, line, first, name)
                     rec = parse_all(t, name, budget)
             runs.advance()
             budget -= len(rec.errors)

@@ -300,3 +300,24 @@ def test_the_chunks_are_the_text():
             for t, line, _ in got:
                 assert line == n
                 n += t.count("\n")
+
+
+def test_a_runs_text_is_made_in_one_place_and_placed_in_the_whole_text():
+    """_Text.of_run makes a run's text for both parses of check_stream (the quick cut and the
+    careful one): the first run as it is, a later one after a line break, its lines counted
+    from the line it begins on."""
+    from pointing.lang.recover import parse_all
+    first = S._Text.of_run("new a\n", 1, True, "f.ptr")
+    later = S._Text.of_run("x\nnew b\n", 7, False, "f.ptr")
+    assert (str(first), first.off, first.name) == ("new a\n", 0, "f.ptr")
+    assert (str(later), later.off, later.name) == ("\nx\nnew b\n", 5, "f.ptr")
+    for t, line, text in ((first, 1, "new a"), (later, 8, "new b")):
+        st = parse_all(t, "f.ptr").program.statements[-1]
+        pos = S._whole(st.pos)
+        assert (pos.line, pos.source.line(pos.line)) == (line, text)
+    runs = S.Runs(["a:←1\n", "x\n" * 4, "new b\n"], lines=2)
+    text, line, is_first, _ = runs.take(careful=True)
+    runs.advance()
+    text, line, is_first, _ = runs.take(careful=True)
+    t = S._Text.of_run(text, line, is_first, "f.ptr")
+    assert S._whole(parse_all(t, "f.ptr").program.statements[0].pos).line == line
