@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from typing import TextIO
 
 from . import ast as A
-from .checker import EXPANDS, _Checker, _State, check_expanded
+from .checker import EXPANDS, _Checker, check_expanded
 from .errors import Pos, PtrError, Source
 from .macros import Expander, MacroTable, builtin_table
 from .recover import MAX_ERRORS, _move, parse_all, statements
@@ -157,6 +157,14 @@ def chunks(pieces: Iterable[str], lines: int = CHUNK_LINES) -> Iterator[tuple[st
 class _Text(str):
     """A run's text as the parser reads it; ``off`` lines before its first (a run after the
     first is read after a line break, as the parser meets it in the whole text)."""
+
+    @classmethod
+    def of_run(cls, text: str, line: int, first: bool, name: str) -> "_Text":
+        """The text of the run that begins on the whole text's line ``line``, as
+        :meth:`Runs.take` gives it (``first``: the text's first run), in the file ``name``."""
+        t = cls(text if first else "\n" + text)
+        t.off, t.name = (0 if first else line - 2), name
+        return t
 
     def lines(self) -> list:
         got = self.__dict__.get("_lines")
@@ -344,25 +352,6 @@ class _Queue:
             self.disk.close()
 
 
-class _StreamState(_State):
-    """The checker's state with a :class:`_Queue`: a snapshot marks the queue, not copies it."""
-
-    __slots__ = ()
-
-    def snapshot(self):
-        q, self.queue = self.queue, ()
-        try:
-            return _State.snapshot(self), q.mark()
-        finally:
-            self.queue = q
-
-    def restore(self, snap) -> None:
-        q = self.queue
-        _State.restore(self, snap[0])
-        self.queue = q
-        q.rewind(snap[1])
-
-
 # -- the check -------------------------------------------------------------------------
 def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                  base_dir: Path | None = None, search_path: Sequence[Path] = (),
@@ -384,9 +373,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
         return [(a, e.render()) for a, _, e in tmp.problems]
 
     queue = _Queue(render_waiting)
-    state = _StreamState()
-    state.queue = queue
-    checker.state = state
+    checker.state.queue = queue     # the state's snapshot marks it; a restore rewinds it
     table = table.copy() if table is not None else builtin_table()
     expander = Expander(table, search_path, warn=checker.report)
     run = checker.run
@@ -406,15 +393,13 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
             if budget <= 0:
                 runs.advance()
                 continue        # the rest is read all the same (it must be UTF-8, …)
-            t = _Text(text if first else "\n" + text)
-            t.off, t.name = (0 if first else line - 2), name
+            t = _Text.of_run(text, line, first, name)
             rec = parse_all(t, name, budget)
             if rec.errors and not sure:   # the quick cut may not hold: cut as the scanner says
                 got = runs.take(careful=True)
                 if got[0] != text:
                     text, line, first, sure = got
-                    t = _Text(text if first else "\n" + text)
-                    t.off, t.name = (0 if first else line - 2), name
+                    t = _Text.of_run(text, line, first, name)
                     rec = parse_all(t, name, budget)
             runs.advance()
             budget -= len(rec.errors)
