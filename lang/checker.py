@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Sequence
 from itertools import islice
 from pathlib import Path
-from collections.abc import Sequence
 
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError

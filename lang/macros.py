@@ -34,9 +34,9 @@ from __future__ import annotations
 import math
 import os
 import re
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from pathlib import Path
-from collections.abc import Callable, Sequence
 
 from . import ast as A
 from . import fileio
