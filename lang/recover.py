@@ -22,10 +22,7 @@ plain parse.
 """
 from __future__ import annotations
 
-import bisect
-import copy
 import re
-import zlib
 from functools import lru_cache
 
 from . import ast as A
@@ -170,7 +167,8 @@ class LineIndex:
         return min(self.starts[line - 1] + max(col - 1, 0), end)
 
     def line_col(self, off: int) -> tuple[int, int]:
-        i = bisect.bisect_right(self.starts, off) - 1
+        from bisect import bisect_right   # here: a text that parses needs none of this
+        i = bisect_right(self.starts, off) - 1
         return i + 1, off - self.starts[i] + 1
 
 
@@ -381,8 +379,9 @@ def _cut_here(text: str, start: int, every: int) -> bool:
     """Whether a chunk may begin with the line at ``start``: chosen by the line's own text
     (one line in ``every``, on average), so that an edit moves no chunk boundary but its own
     and the text's chunks stay the same above and below it."""
+    from zlib import crc32   # here: ptr check does not need it (it costs its import)
     end = text.find("\n", start)
-    return zlib.crc32(text[start:end if end >= 0 else len(text)].encode("utf-8", "replace")) \
+    return crc32(text[start:end if end >= 0 else len(text)].encode("utf-8", "replace")) \
         % every == 0
 
 
@@ -392,10 +391,11 @@ _FIELDS: dict = {}
 def _moved(base: tuple, dl: int, source: Source) -> tuple:
     """(statements, comments, errors) with every position ``dl`` lines further down and
     quoting ``source``."""
+    from copy import copy   # here: ptr check does not need it (it costs its import)
     stmts, comments, errors = base
     moved_errors = []
     for e in errors:
-        c = copy.copy(e)
+        c = copy(e)
         c.pos = Pos(source, e.pos.line + dl, e.pos.col)
         c.via = tuple(Pos(source, p.line + dl, p.col) for p in e.via)
         moved_errors.append(c)

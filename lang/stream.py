@@ -34,9 +34,9 @@ closed makes the rest of the text one comment, which is held), not by the number
 """
 from __future__ import annotations
 
-import struct
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
+from functools import lru_cache
 from pathlib import Path
 
 TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
@@ -238,20 +238,24 @@ def _defined(st, t: _Text):
 
 
 # -- records on disk: (anchor, warning?, rendered text) --------------------------------------
-_HEAD = struct.Struct("<qBI")
+@lru_cache(maxsize=1)
+def _head():
+    import struct   # here: a check that finds nothing writes no record
+    return struct.Struct("<qBI")
 
 
 def _write(f, anchor: int, warn: bool, text: str) -> None:
     b = text.encode("utf-8", "surrogatepass")
-    f.write(_HEAD.pack(anchor, warn, len(b)))
+    f.write(_head().pack(anchor, warn, len(b)))
     f.write(b)
 
 
 def _read(f):
-    h = f.read(_HEAD.size)
-    if len(h) < _HEAD.size:
+    head = _head()
+    h = f.read(head.size)
+    if len(h) < head.size:
         return None
-    anchor, warn, n = _HEAD.unpack(h)
+    anchor, warn, n = head.unpack(h)
     return anchor, bool(warn), f.read(n).decode("utf-8", "surrogatepass")
 
 
