@@ -11,6 +11,7 @@ from pointing.lang.formatter import format_program
 from pointing.lang.parser import parse
 from pointing.lang.values import Trans, distance
 
+from arm_session import arm, session  # noqa: F401  (arm: a fixture)
 from conftest import Run
 
 TEXT = """a:construct xy; construct; b:fit circle 8; fit frame 2 2 2 xy; calibrate 4
@@ -164,20 +165,6 @@ def test_save_and_load_keep_evidence_and_read_version_1(tmp_path):
 
 
 # -- with the arm ---------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def arm():
-    return Run(arm="default").s.arm
-
-
-def session(arm, **kw):
-    for name in ("move_to_q", "person_moves_to"):
-        if hasattr(arm, name):
-            getattr(arm, name)(arm.home_q)
-            break
-    arm.bend(np.array([0.0, 0.0, 6 * 0.0254]))
-    return Run(arm=arm, **kw)
-
-
 RIM = "".join(f"hand touch bracket::bore v {np.cos(a):.6f} {np.sin(a):.6f} -0.6; record\n"
               for a in np.arange(8) * np.pi / 4)
 

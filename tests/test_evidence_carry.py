@@ -8,21 +8,8 @@ import pytest
 from pointing.lang import evidence as E
 from pointing.lang.values import Trans, Vector, binary, distance, unary
 
+from arm_session import arm, session  # noqa: F401  (arm: a fixture)
 from conftest import Run
-
-
-@pytest.fixture(scope="module")
-def arm():
-    return Run(arm="default").s.arm
-
-
-def session(arm, **kw):
-    for name in ("move_to_q", "person_moves_to"):
-        if hasattr(arm, name):
-            getattr(arm, name)(arm.home_q)
-            break
-    arm.bend(np.array([0.0, 0.0, 6 * 0.0254]))
-    return Run(arm=arm, **kw)
 
 
 # the bracket's frame 0.6 in up its z (clear of the plate), each point touched twice
