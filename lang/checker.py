@@ -35,6 +35,7 @@ from typing import Sequence
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
 from .macros import Expander, MacroTable, builtin_table
+from .parser import unknown_format
 from .registers import START, resolve
 from .ast import SYSTEM_NAMES
 from .typetable import BINARY, CONSTRUCT, UNARY
@@ -512,9 +513,9 @@ class _Checker:
             raise _Fail(A.SPEED_RANGE, st.value.pos)
 
     def _export(self, st: A.Export) -> None:
-        if st.format not in A.EXPORT_FORMATS:
-            raise _Fail(f"there is no export format {st.format!r}",
-                        hint="formats are: " + ", ".join(A.EXPORT_FORMATS))
+        if st.format not in A.EXPORT_FORMATS:   # a guard: the parser and the expander refuse it
+            message, hint = unknown_format(st.format)
+            raise _Fail(message, hint=hint)
         if st.format == "tf" and st.path is None:
             raise _Fail("export tf writes a ROS 2 bag, which is a folder, not text: it cannot be "
                         "printed", hint="give the bag a folder name: export tf cell_tf")

@@ -43,7 +43,7 @@ from . import ast as A
 from . import fileio
 from .fileio import package_folder
 from .errors import Pos, PtrError, PtrNameError, PtrSyntaxError
-from .parser import RESERVED, parse
+from .parser import RESERVED, parse, unknown_format
 from .spelling import did_you_mean
 from .numbers import fmt_number
 
@@ -257,6 +257,16 @@ class _Subst:
                            via=self.call.via)
         raise self._wrong(p, arg, kind)
 
+    def export_format(self, p: A.Param) -> str:
+        """The export format a parameter stands for; a word that is not one is the parser's
+        error for a literal (message and hint), at the argument in the call."""
+        word = self.param(p, PATH)
+        if word.lower() in A.EXPORT_FORMATS:
+            return word.lower()
+        arg = self.env[p.name]
+        message, hint = unknown_format(word)    # a name as lower case, a quoted word as typed
+        raise PtrError(message, getattr(arg, "pos", self.call.pos), via=self.call.via, hint=hint)
+
     def atom(self, a):
         return self.param(a, NUMBER) if isinstance(a, A.Param) else a
 
@@ -313,7 +323,7 @@ class _Subst:
         if t is A.Save or t is A.Load or t is A.Al:
             return replace(st, path=self.path(st, st.path))
         if t is A.Export:
-            fmt = self.param(st.format, PATH).lower() if type(st.format) is A.Param else st.format
+            fmt = self.export_format(st.format) if type(st.format) is A.Param else st.format
             return replace(st, format=fmt, path=self.path(st, st.path))
         if t is A.MacroCall:
             return replace(st, args=tuple(self.param(a, ARG) if type(a) is A.Param else a

@@ -326,9 +326,8 @@ class _Build:
         else:
             what = fmt.value.lower()
             if what not in A.EXPORT_FORMATS:
-                raise self._err(f"there is no export format {fmt.value!r}", fmt,
-                                _hint(fmt.value, A.EXPORT_FORMATS,
-                                      "formats are: " + ", ".join(A.EXPORT_FORMATS)))
+                message, hint = unknown_format(fmt.value)
+                raise self._err(message, fmt, hint)
         return A.Export(what, children[2] if len(children) > 2 else None, pos=self._p(kw))
 
     def use(self, children):
@@ -475,6 +474,13 @@ def _hint(word: str, choices, then: str = "") -> str:
     if near and then:
         return f"{near} ({then})"
     return near or then
+
+
+def unknown_format(word: str) -> tuple[str, str]:
+    """(message, hint) for ``word``, which is not an export format: the one wording of the
+    parser (a literal), the macro expander (a parameter's argument) and the checker."""
+    return (f"there is no export format {word!r}",
+            _hint(word, A.EXPORT_FORMATS, "formats are: " + ", ".join(A.EXPORT_FORMATS)))
 
 
 def _expected_words(expected) -> str:

@@ -457,8 +457,10 @@ def test_checker_knows_export():
     assert check_text("export sdf a.sdf\nexport urdf\n") == []
     (p,) = check_text("export tf\n")
     assert "ROS 2 bag" in p.message and p.pos.line == 1
+    # a format through a parameter is refused at the call's argument, as a literal is at
+    # itself (it was at the export in the body, with no hint: see test_hints.py)
     (p,) = check_text("macro m $f = export $f out\nm step\n")
-    assert "no export format 'step'" in p.message and p.pos.line == 1 and p.via[0].line == 2
+    assert "no export format 'step'" in p.message and (p.pos.line, p.pos.col) == (2, 3)
 
 
 def test_export_in_a_session(run, tmp_path):

@@ -153,3 +153,55 @@ def test_scene_frames_get_a_hint(arm_workcell):
     with pytest.raises(ArmError) as info:
         arm_workcell.frame_pose("bracket::bor")
     assert "(did you mean bracket::bore?)" in str(info.value)
+
+
+# -- an export format through a macro parameter -------------------------------------------
+FORMAT_HINT = "did you mean urdf? (formats are: sdf, urdf, directives, tf)"
+
+
+@pytest.mark.parametrize("call,col,word", [("ex udrf", 4, "udrf"), ('ex "udrf"', 4, "udrf"),
+                                           ("ex UDRF", 4, "udrf"), ("ex   urdff", 6, "urdff")])
+def test_a_format_through_a_parameter_gets_the_literals_hint_at_the_call(call, col, word):
+    """As for ``export udrf``: the same message and hint, at the argument the call gives."""
+    literal = check_text("export udrf x\n", "w.ptr")[0]
+    assert literal.hint == FORMAT_HINT
+    text = f'macro ex $f = export $f "x"\n{call}\n'
+    (p,) = check_text(text, "w.ptr")                     # ptr check
+    assert p.message == f"there is no export format {word!r}" and p.hint == FORMAT_HINT
+    assert (p.pos.line, p.pos.col, p.via) == (2, col, ())
+
+
+def test_a_format_through_two_macros(run):
+    text = 'macro ex $f = export $f "x"\nmacro ex2 $g = ex $g\nex2 udrf\n'
+    (p,) = check_text(text, "w.ptr")
+    assert p.hint == FORMAT_HINT and (p.pos.line, p.pos.col) == (2, 19)   # ex2's body: $g
+    assert [(v.line, v.col) for v in p.via] == [(3, 1)]
+    e = run.fails(text, "w.ptr")
+    assert (e.message, e.hint, e.pos.line, e.pos.col) == (p.message, p.hint, 2, 19)
+
+
+def test_a_format_through_a_parameter_at_run_time(run, tmp_path):
+    run("new plate; n:←plate")
+    before = (run.shape(), len(run.output))
+    e = run.fails(f'macro ex $f = export $f "{tmp_path / "x"}"\nex udrf\n', "w.ptr")
+    assert e.message == "there is no export format 'udrf'" and e.hint == FORMAT_HINT
+    assert (e.pos.line, e.pos.col) == (2, 4)
+    assert (run.shape(), len(run.output)) == before and list(tmp_path.iterdir()) == []
+    e = run.fails("ex zzzzzz", "w.ptr")                  # nothing close: the formats alone
+    assert e.hint == "formats are: sdf, urdf, directives, tf" and e.pos.col == 4
+    run("ex urdf")
+    assert (tmp_path / "x").read_text().startswith("<?xml")
+
+
+def test_a_format_through_a_parameter_in_ptr_run_and_ptr_check(tmp_path, capsys):
+    from pointing.runtime.cli import main
+    f = tmp_path / "e.ptr"
+    f.write_text('macro ex $f = export $f "out.urdf"\nnew plate\nn:←plate\nex udrf\n')
+    for argv in (["check", str(f)], ["run", "--no-arm", str(f)],
+                 ["run", "--no-arm", "--no-check", str(f)]):
+        assert main(argv) == 1, argv
+        out = capsys.readouterr()
+        text = out.out + out.err
+        assert f"{f}:4:4: error: there is no export format 'udrf'" in text, (argv, text)
+        assert f"hint: {FORMAT_HINT}" in text and "Traceback" not in text
+    assert not (tmp_path / "out.urdf").exists()
