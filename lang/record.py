@@ -25,8 +25,9 @@ changed, :func:`is_record` says whether something is a record or a record class.
 Why not :mod:`dataclasses`: importing it takes about 12 ms (it imports :mod:`inspect`), and
 making each class about 0.5 ms (it compiles half a dozen methods a class); ``ptr check``
 starts in a few tens of milliseconds, and the AST alone has 45 classes.  Here no source is
-compiled: ``__init__`` is a small function of the class's number of fields with its
-parameters renamed, the other methods are closures.
+compiled: ``__init__``, ``__eq__``, ``__hash__`` and ``__repr__`` are small functions
+written here for each number of fields, with their parameters or attributes (and the
+names in repr's text) renamed to the class's fields; the other methods are closures.
 """
 from __future__ import annotations
 
@@ -192,7 +193,174 @@ def _make_init(cls, names: tuple, setters: tuple, defaults: tuple):
     return init
 
 
-# -- the other methods: closures over the class's getters ------------------------------------
+# -- __eq__ and __hash__: the dataclass's own code, one function per number of fields -------
+# written for fields named _f0, _f1 …, renamed to the class's fields (a code object's
+# co_names): the same bytecode as the methods dataclasses compiles for the class.
+def _eq0(self, other):
+    if other.__class__ is self.__class__:
+        return () == ()
+    return NotImplemented
+
+
+def _eq1(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0,) == (other._f0,)
+    return NotImplemented
+
+
+def _eq2(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1) == (other._f0, other._f1)
+    return NotImplemented
+
+
+def _eq3(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2) == (other._f0, other._f1, other._f2)
+    return NotImplemented
+
+
+def _eq4(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2, self._f3) == \
+            (other._f0, other._f1, other._f2, other._f3)
+    return NotImplemented
+
+
+def _eq5(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2, self._f3, self._f4) == \
+            (other._f0, other._f1, other._f2, other._f3, other._f4)
+    return NotImplemented
+
+
+def _eq6(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2, self._f3, self._f4, self._f5) == \
+            (other._f0, other._f1, other._f2, other._f3, other._f4, other._f5)
+    return NotImplemented
+
+
+def _eq7(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2, self._f3, self._f4, self._f5, self._f6) == \
+            (other._f0, other._f1, other._f2, other._f3, other._f4, other._f5, other._f6)
+    return NotImplemented
+
+
+def _eq8(self, other):
+    if other.__class__ is self.__class__:
+        return (self._f0, self._f1, self._f2, self._f3, self._f4, self._f5, self._f6,
+                self._f7) == (other._f0, other._f1, other._f2, other._f3, other._f4,
+                              other._f5, other._f6, other._f7)
+    return NotImplemented
+
+
+def _hash0(self):
+    return hash(())
+
+
+def _hash1(self):
+    return hash((self._f0,))
+
+
+def _hash2(self):
+    return hash((self._f0, self._f1))
+
+
+def _hash3(self):
+    return hash((self._f0, self._f1, self._f2))
+
+
+def _hash4(self):
+    return hash((self._f0, self._f1, self._f2, self._f3))
+
+
+def _hash5(self):
+    return hash((self._f0, self._f1, self._f2, self._f3, self._f4))
+
+
+def _hash6(self):
+    return hash((self._f0, self._f1, self._f2, self._f3, self._f4, self._f5))
+
+
+def _hash7(self):
+    return hash((self._f0, self._f1, self._f2, self._f3, self._f4, self._f5, self._f6))
+
+
+def _hash8(self):
+    return hash((self._f0, self._f1, self._f2, self._f3, self._f4, self._f5, self._f6,
+                 self._f7))
+
+
+def _repr0(self):
+    return f"{self.__class__.__qualname__}()"
+
+
+def _repr1(self):
+    return f"{self.__class__.__qualname__}(_f0={self._f0!r})"
+
+
+def _repr2(self):
+    return f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r})"
+
+
+def _repr3(self):
+    return f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, _f2={self._f2!r})"
+
+
+def _repr4(self):
+    return (f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, "
+            f"_f2={self._f2!r}, _f3={self._f3!r})")
+
+
+def _repr5(self):
+    return (f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, "
+            f"_f2={self._f2!r}, _f3={self._f3!r}, _f4={self._f4!r})")
+
+
+def _repr6(self):
+    return (f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, "
+            f"_f2={self._f2!r}, _f3={self._f3!r}, _f4={self._f4!r}, _f5={self._f5!r})")
+
+
+def _repr7(self):
+    return (f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, "
+            f"_f2={self._f2!r}, _f3={self._f3!r}, _f4={self._f4!r}, _f5={self._f5!r}, "
+            f"_f6={self._f6!r})")
+
+
+def _repr8(self):
+    return (f"{self.__class__.__qualname__}(_f0={self._f0!r}, _f1={self._f1!r}, "
+            f"_f2={self._f2!r}, _f3={self._f3!r}, _f4={self._f4!r}, _f5={self._f5!r}, "
+            f"_f6={self._f6!r}, _f7={self._f7!r})")
+
+
+_EQS = (_eq0, _eq1, _eq2, _eq3, _eq4, _eq5, _eq6, _eq7, _eq8)
+_HASHES = (_hash0, _hash1, _hash2, _hash3, _hash4, _hash5, _hash6, _hash7, _hash8)
+_REPRS = (_repr0, _repr1, _repr2, _repr3, _repr4, _repr5, _repr6, _repr7, _repr8)
+_function = type(_eq0)
+
+
+def _label(const, names: tuple):
+    """A constant of a repr template: each piece of its text ends with at most one ``_fI=``."""
+    if type(const) is str and const.endswith("=") and "_f" in const:
+        head, _, i = const[:-1].rpartition("_f")
+        return f"{head}{names[int(i)]}="
+    return const
+
+
+def _renamed(template, names: tuple):
+    """``template`` (written for ``_f0 _f1 …``) reading the fields ``names`` instead (and,
+    in its text, ``_f0=`` … written as ``name=``)."""
+    to = {f"_f{i}": n for i, n in enumerate(names)}
+    code = template.__code__
+    consts = tuple(_label(c, names) for c in code.co_consts)
+    return _function(code.replace(co_names=tuple(to.get(n, n) for n in code.co_names),
+                                  co_consts=consts),
+                     template.__globals__, template.__name__)
+
+
 def _key(names: tuple):
     """A function of a record giving the tuple of the named fields."""
     if not names:
@@ -204,21 +372,6 @@ def _key(names: tuple):
 
 
 def _methods(cls, names: tuple, compared: tuple, hashed: tuple, shown: tuple):
-    key = _key(compared)
-    hkey = key if hashed == compared else _key(hashed)
-
-    def __eq__(self, other):
-        if other.__class__ is self.__class__:
-            return key(self) == key(other)
-        return NotImplemented
-
-    def __hash__(self):
-        return hash(hkey(self))
-
-    def __repr__(self):
-        return f"{self.__class__.__qualname__}(" + ", ".join(
-            [f"{n}={getattr(self, n)!r}" for n in shown]) + ")"
-
     def __setattr__(self, name, value):
         raise FrozenInstanceError(f"cannot assign to field {name!r}")
 
@@ -235,7 +388,9 @@ def _methods(cls, names: tuple, compared: tuple, hashed: tuple, shown: tuple):
         for (_, put), value in zip(setters, state):
             put(self, value)
 
-    return {"__eq__": __eq__, "__hash__": __hash__, "__repr__": __repr__,
+    return {"__eq__": _renamed(_EQS[len(compared)], compared),
+            "__hash__": _renamed(_HASHES[len(hashed)], hashed),
+            "__repr__": _renamed(_REPRS[len(shown)], shown),
             "__setattr__": __setattr__, "__delattr__": __delattr__,
             "__getstate__": __getstate__, "__setstate__": __setstate__}
 
