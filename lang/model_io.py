@@ -49,7 +49,7 @@ import re
 import numpy as np
 
 from . import evidence as E
-from . import fileio
+from . import fileio, numtext
 from .tree import HOW_BY_NAME, HOW_NAMES, INDEPENDENT, SYSTEM, Node, World
 from .values import Trans, angles_of, typeout_rounded
 
@@ -88,8 +88,9 @@ def dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, 
 
     Each node's line is what ``json.dumps`` writes for ``{"name", "dad", "how", "R", "p",
     "t"}`` (floats by their shortest repr, as json does; a NaN or an infinity raises
-    ValueError, as json does with allow_nan=False), written out directly: about 5 µs a node
-    instead of 40."""
+    ValueError, as json does with allow_nan=False), written out directly, a column at a
+    time: the floats by :func:`pointing.lang.numtext.rows_text`, the ``"t"`` text by
+    :func:`_t_texts`."""
     with _no_gc():
         return _dumps(world, root, units, calibration)
 
@@ -125,20 +126,17 @@ def _dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str,
     if not (np.isfinite(Rs).all() and np.isfinite(ps).all()):
         raise ValueError("Out of range float values are not JSON compliant")   # as json says
     # every field of every line, a column at a time, then one format for the whole list
-    k = 17
+    k = 7
     args: list = [None] * (k * n)
     enc = json.encoder.encode_basestring      # what json.dumps(..., ensure_ascii=False) uses
     args[0::k] = map(enc, names)
     args[1::k] = dads
     args[2::k] = hows
-    for j in range(9):
-        args[3 + j::k] = Rs[:, j].tolist()    # floats: %r is their shortest repr, as json's
-    for j in range(3):
-        args[12 + j::k] = ps[:, j].tolist()
-    args[15::k] = _t_texts(Rs, ps)
-    args[16::k] = [_evidence_text(ev) if ev is not None else "" for ev in evs]
-    line = ('{"name": %s, "dad": %s, "how": "%s", "R": [%r, %r, %r, %r, %r, %r, %r, %r, %r], '
-            '"p": [%r, %r, %r], "t": "%s"%s}')
+    args[3::k] = numtext.rows_text(Rs)        # floats by their shortest repr, as json writes them
+    args[4::k] = numtext.rows_text(ps)
+    args[5::k] = _t_texts(Rs, ps)
+    args[6::k] = [_evidence_text(ev) if ev is not None else "" for ev in evs]
+    line = '{"name": %s, "dad": %s, "how": "%s", "R": [%s], "p": [%s], "t": "%s"%s}'
     # one node per line: readable, diffable, and still one JSON document
     body = ((line + ",\n    ") * n % tuple(args))[:-6]
     head = json.dumps({"format": FORMAT, "version": VERSION, "units": units})[:-1]
@@ -159,7 +157,8 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     """The "t" field of every node: :func:`_t_text` of its angles and p, the whole column
     in one format where numpy's angles are clearly those ``angles_of`` gives to the printed
     digits (at least 1e-5 of a printed unit from a rounding midpoint, every test of
-    :func:`_t_text` passed by a margin); the rest one at a time."""
+    :func:`_t_text` passed by a margin) and every number is one :func:`_fixed6_rows` writes
+    exactly; the rest one at a time."""
     n = len(Rs)
     r = Rs.T
     with np.errstate(all="ignore"):
@@ -176,27 +175,69 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
         ok &= (th6 != 0.0) & (th6 != 180.0)
         for j in range(3):
             x = np.abs(ps[:, j])
-            ok &= (x == 0.0) | ((x >= 1e-4) & (x < 1e9))
+            t = x * 1e6        # exact to half its spacing: clear of a midpoint by 4 of them
+            ok &= (x == 0.0) | ((x >= 1e-4) & (x < 1e9) &
+                                (np.abs(t - np.floor(t) - 0.5) > np.maximum(1e-5, 4 * np.spacing(t))))
     idx = np.flatnonzero(ok)
+    texts = _fixed6_rows(np.column_stack([w[idx], th[idx], ph[idx], ps[idx]]))
+    if len(idx) == n:
+        return texts
     out: list[str] = [""] * n
-    if len(idx):
-        cols = np.column_stack([w[idx], th[idx], ph[idx], ps[idx]])
-        # every number ends with a space (the last one too, till the end): one pass a chunk
-        text = ("T %.6f %.6f %.6f %.6f %.6f %.6f \n" * len(idx)) % tuple(cols.ravel().tolist())
-        for zeros in ("0000 ", "00 ", "0 "):         # up to 7 trailing zeros, then the point
-            text = text.replace(zeros, " ")
-        text = text.replace(". ", " ")
-        if " -0 " in text:
-            text = text.replace(" -0 ", " 0 ").replace(" -0 ", " 0 ")   # a run: twice
-        text = text.replace(" \n", "\n")
-        for i, t in zip(idx.tolist(), text.split("\n")):
-            out[i] = t
-    if len(idx) < n:
-        rows = Rs.tolist()
-        prow = ps.tolist()
-        for i in np.flatnonzero(~ok).tolist():
-            out[i] = _t_text(angles_of(rows[i]), prow[i])
+    for i, t in zip(idx.tolist(), texts):
+        out[i] = t
+    rest = np.flatnonzero(~ok)
+    for i, row, p in zip(rest.tolist(), Rs[rest].tolist(), ps[rest].tolist()):
+        out[i] = _t_text(angles_of(row), p)
     return out
+
+
+_D3 = np.array([[48 + i // 100, 48 + i // 10 % 10, 48 + i % 10] for i in range(1000)], dtype=np.uint8)
+_TZ3 = np.array([3] + [next(k for k in range(3) if i % 10 ** (k + 1)) for i in range(1, 1000)],
+                dtype=np.int8)              # trailing zeros of 0 … 999 written in 3 digits
+_P10 = 10 ** np.arange(1, 10, dtype=np.int64)
+_COL = np.arange(21, dtype=np.int8)
+
+
+def _fixed6_rows(cols: np.ndarray) -> list[str]:
+    """``"T a b c d e f"`` for each row of ``cols`` (m × 6): every number as ``%.6f`` writes
+    it, less its trailing zeros (and then its point), with ``-0`` as ``0``, which is
+    :func:`_t_text`'s text.  The caller sees to it that every ``|x| < 1e9`` and every
+    ``x * 1e6`` is clear of a rounding midpoint, so that rounding it in floats is exact.
+
+    The characters are made a column at a time, in numpy: each number gets 21 bytes (a
+    newline and ``T`` before the first of a row, a space, a sign, 10 integer digits, the point
+    and 6 decimals), the ones not written are zeroed and deleted at the end (0.15 s for
+    10⁵ rows, against 0.3 s by ``%`` and ``str.replace``)."""
+    m = len(cols)
+    n = 6 * m
+    q = np.rint(cols * 1e6).astype(np.int64).ravel()
+    ip, fp = np.divmod(np.abs(q), 1_000_000)
+    hi, lo = np.divmod(fp, 1000)
+    i0, i3 = np.divmod(ip, 1000)
+    i0, i2 = np.divmod(i0, 1000)
+    i0, i1 = np.divmod(i0, 1000)
+    buf = np.zeros((m, 6, 21), dtype=np.uint8)
+    buf[:, 0, 0] = 10                       # "\n": the rows are split on it
+    buf[:, 0, 1] = 84                       # "T"
+    num = buf.reshape(n, 21)
+    num[:, 2] = 32
+    num[:, 3] = np.where(q < 0, 45, 0)      # "-", not for a number that rounds to 0
+    num[:, 4] = 48 + i0
+    num[:, 5:8] = _D3[i1]
+    num[:, 8:11] = _D3[i2]
+    num[:, 11:14] = _D3[i3]
+    num[:, 14] = 46
+    num[:, 15:18] = _D3[hi]
+    num[:, 18:21] = _D3[lo]
+    digits = np.ones(n, dtype=np.int8)      # of the integer part: no leading zeros
+    for p in _P10:
+        digits += ip >= p
+    zeros = np.where(lo == 0, 3 + _TZ3[hi], _TZ3[lo])          # trailing, of the decimals
+    end = np.where(zeros == 6, 14, 21 - zeros).astype(np.int8)  # no decimals: no point
+    keep = (_COL >= (14 - digits)[:, None]) & (_COL < end[:, None])
+    keep[:, :4] = True
+    num *= keep
+    return buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")[1:]
 
 
 _ZEROS = re.compile(r"\.?0+(?= |$)")

@@ -1,0 +1,197 @@
+"""Numbers to text a column at a time, in numpy: Python's shortest ``repr`` of floats.
+
+A saved model (:mod:`pointing.lang.model_io`) writes every float by its shortest round-trip
+repr, 1.2 million of them for a model of 10⁵ nodes; ``repr`` takes about 0.5 µs each, most of
+the save.  :func:`rows_text` writes the same characters for a whole table in a few passes of
+numpy over the digits, and hands what it cannot decide to ``repr``.
+
+How the digits are found, for ``x`` with ``1e-4 <= |x| < 1e16`` (the numbers ``repr`` writes
+without an exponent; the rest go to ``repr``):
+
+* ``X = |x| · 10^k`` with ``10^16 <= X < 10^17`` is computed exactly, as the sum of two
+  doubles (Dekker's product; ``10^k`` is exact for ``k <= 22``), so ``X = D + r`` with ``D``
+  the nearest integer (17 digits) and ``|r| <= 1/2``, both exact.
+* Half the spacing of the doubles at ``x``, in the same units, is ``h`` (exact: a power of
+  two times ``10^k``).  A decimal of ``d`` digits reads back as ``x`` when it is within ``h``
+  of ``X``; the nearest ``d``-digit decimal is ``X`` rounded to ``d`` digits, and if it reads
+  back, so does the one of ``d + 1`` digits.  So the fewest digits are found by trying 16,
+  then fewer while they still read back; 17 always do, since ``h > 1/2``.  That decimal, the
+  nearest of the fewest digits, is what ``repr`` writes.
+* Anything that could go either way goes to ``repr``: a distance within 10⁻⁶ of ``h`` (a
+  read-back that rounds half to even), an exact tie when rounding ``X``, a mantissa of
+  exactly 1/2 (the spacing below ``x`` is half that above), ``log10`` off by one twice.
+
+The text is then laid out in fixed columns per number (sign, 17 places of integer part
+right-aligned, the point, up to 3 zeros, 17 places of decimals left-aligned), the places not
+written are NUL, and ``bytes.translate`` deletes them.  ``tests/test_numtext.py`` compares the
+result with ``repr`` on millions of floats of every kind.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_SPLIT = 134217729.0                        # 2**27 + 1: Veltkamp's split of a double
+_P10I = 10 ** np.arange(18, dtype=np.int64)
+_P10F = 10.0 ** np.arange(23)               # exact as doubles up to 10**22
+NUM = 23                                    # columns of one number's text, at most
+_COLS = np.arange(NUM, dtype=np.int8)
+BLOCK = 1 << 15                             # numbers a pass: the temporaries stay in cache
+_U = np.uint64
+
+
+def _two_product(a, b):
+    """(hi, lo) with hi + lo == a * b exactly (Dekker's product), element by element."""
+    hi = a * b
+    c = _SPLIT * a
+    ah = c - (c - a)
+    al = a - ah
+    c = _SPLIT * b
+    bh = c - (c - b)
+    bl = b - bh
+    lo = ((ah * bh - hi) + ah * bl + al * bh) + al * bl
+    return hi, lo
+
+
+def _rounded(D, r, h, d):
+    """``X = D + r`` rounded to ``d`` of its 17 digits, and whether that reads back as x for
+    sure, and whether it is undecided (then ``repr`` decides)."""
+    q = int(_P10I[17 - d])
+    t = D // q
+    rem = D - t * q
+    half = q // 2
+    tie = rem == half
+    C = (t + ((rem > half) | (tie & (r > 0)))) * q
+    diff = np.abs((C - D).astype(np.float64) - r)
+    yes = diff < h - 1e-6
+    unsure = (diff <= h + 1e-6) & ~yes | (tie & (r == 0.0))
+    return C, yes & ~unsure, unsure
+
+
+def _ascii8(n: np.ndarray) -> np.ndarray:
+    """For each ``0 <= n < 10**8``: a uint64 whose 8 bytes, in memory order (little-endian),
+    are n's 8 digits in ASCII, zero-padded.  Digits split by multiply and shift, all lanes of
+    the word at once: 4 + 4, then 2 + 2 in each half, then 1 + 1 (checked for every n by
+    ``tests/test_numtext.py``)."""
+    n = n.astype(_U)
+    hi = n // _U(10000)
+    x = hi | ((n - hi * _U(10000)) << _U(32))
+    q = ((x * _U(5243)) >> _U(19)) & _U(0x0000007F0000007F)       # // 100 in each half
+    x = q | ((x - q * _U(100)) << _U(16))
+    q = ((x * _U(103)) >> _U(10)) & _U(0x000F000F000F000F)        # // 10 in each quarter
+    x = q | ((x - q * _U(10)) << _U(8))
+    return x + _U(0x3030303030303030)
+
+
+def _block(x: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """The text of every ``x`` into ``out`` (len(x) × NUM, zeroed); returns the indices
+    left for ``repr`` (their rows stay NUL)."""
+    a = np.abs(x)
+    m, e2 = np.frexp(a)
+    fast = (a >= 1e-4) & (a < 1e16) & (m != 0.5)
+    idx = np.flatnonzero(fast)
+    ax = a[idx]
+    e10 = np.floor(np.log10(ax)).astype(np.int64)
+    hi, lo = _two_product(ax, _P10F[16 - e10])
+    for _ in range(2):                      # log10 may be one off next to a power of ten
+        low, high = hi < 1e16, hi >= 1e17
+        if not (low.any() or high.any()):
+            break
+        e10 += high.astype(np.int64) - low.astype(np.int64)
+        hi, lo = _two_product(ax, _P10F[16 - e10])
+    rl = np.rint(lo)
+    D = hi.astype(np.int64) + rl.astype(np.int64)    # X = hi + lo, to the nearest integer
+    r = lo - rl                                      # X = D + r exactly
+    h = np.ldexp(0.5, e2[idx] - 53) * _P10F[16 - e10]   # half the spacing at x, in units of D
+    bad = (hi < 1e16) | (hi >= 1e17) | (np.abs(r) == 0.5)
+    nd = np.full(len(idx), 17, dtype=np.int64)
+    C = D.copy()
+    sel = None
+    for d in range(16, 0, -1):              # fewer digits while they still read back
+        if sel is None:
+            Cd, yes, unsure = _rounded(D, r, h, d)
+            bad |= unsure
+            sel = np.flatnonzero(yes)
+            Cd = Cd[sel]
+        else:
+            Cd, yes, unsure = _rounded(D[sel], r[sel], h[sel], d)
+            bad[sel[unsure]] = True
+            sel = sel[yes]
+            Cd = Cd[yes]
+        if not len(sel):
+            break
+        nd[sel] = d
+        C[sel] = Cd
+    bad |= C >= _P10I[17]
+    # the 17 digits of C in ASCII: bytes 7 … 23 of three words a number
+    top = C // 10 ** 16
+    rest = C - top * 10 ** 16
+    mid = rest // 10 ** 8
+    words = np.empty((len(idx), 3), dtype=_U)
+    words[:, 0] = (top.astype(_U) + _U(48)) << _U(56)
+    words[:, 1] = _ascii8(mid)
+    words[:, 2] = _ascii8(rest - mid * 10 ** 8)
+    digits = words.view(np.uint8)[:, 7:]
+    # laid out a decimal-point place at a time (p: dtoa's decpt, -3 … 16), in that order
+    p = (e10 + 1).astype(np.int8)
+    order = np.argsort(p, kind="stable")
+    p, nd, digits = p[order], nd[order].astype(np.int8), digits[order]
+    rows = np.zeros((len(idx), NUM), dtype=np.uint8)
+    bounds = np.flatnonzero(np.diff(p)) + 1
+    for s, e in zip([0, *bounds.tolist()], [*bounds.tolist(), len(p)]):
+        if s == e:                          # no number here is written by this pass
+            continue
+        pv = int(p[s])
+        if pv <= 0:                         # 0.000ddd
+            rows[s:e, 1] = 48
+            rows[s:e, 2] = 46
+            rows[s:e, 3:3 - pv] = 48
+            rows[s:e, 3 - pv:20 - pv] = digits[s:e]
+        else:                               # ddd.ddd
+            rows[s:e, 1:1 + pv] = digits[s:e, :pv]
+            rows[s:e, 1 + pv] = 46
+            rows[s:e, 2 + pv:19] = digits[s:e, pv:]
+    end = np.where(p <= 0, 3 - p + nd, 2 + np.maximum(nd, p + 1))   # past the last digit
+    rows *= _COLS < end[:, None]
+    rows[:, 0] = np.where(x[idx[order]] < 0, 45, 0)
+    rows[bad[order]] = 0
+    out[idx[order]] = rows
+    zero = np.flatnonzero(a == 0.0)
+    out[zero, 1:4] = (48, 46, 48)           # "0.0", "-0.0"
+    out[zero, 0] = np.where(np.signbit(x[zero]), 45, 0)
+    return np.concatenate([np.flatnonzero(~fast & (a != 0.0)), idx[bad]])
+
+
+def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
+    """For each row of the float table ``M`` (n × k): ``sep.join(map(repr, row))``.  A NaN
+    or an infinity is written as ``repr`` writes it."""
+    M = np.ascontiguousarray(M, dtype=np.float64)
+    if M.ndim != 2:
+        raise ValueError(f"rows_text takes a table (n × k), not {M.ndim} dimensions")
+    n, k = M.shape
+    if k == 0:
+        return [""] * n
+    gap = sep.encode("ascii")
+    width = NUM + max(len(gap), 1)          # the last number of a row ends with a newline
+    buf = np.zeros((n, k, width), dtype=np.uint8)
+    if gap:
+        buf[:, :k - 1, NUM:NUM + len(gap)] = np.frombuffer(gap, dtype=np.uint8)
+    buf[:, k - 1, NUM] = 10
+    flat = M.ravel()
+    nums = buf.reshape(n * k, width)
+    slow = []
+    for start in range(0, n * k, BLOCK):
+        stop = min(start + BLOCK, n * k)
+        part = np.zeros((stop - start, NUM), dtype=np.uint8)
+        slow.append(_block(flat[start:stop], part) + start)
+        nums[start:stop, :NUM] = part
+    texts = buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")
+    texts.pop()
+    if slow:
+        for i in np.unique(np.concatenate(slow) // k).tolist():
+            texts[i] = sep.join(map(repr, M[i].tolist()))
+    return texts
+
+
+def reprs(x) -> list[str]:
+    """``repr(float(v))`` of each number of the 1-D array ``x``."""
+    return rows_text(np.asarray(x, dtype=np.float64).reshape(-1, 1), "")
