@@ -97,29 +97,30 @@ def dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, 
 
 def _dumps(world: World, root: Node, units: str, calibration=None) -> tuple[str, list[str]]:
     skipped = []
-    index: dict[int, int] = {}
     names, dads, hows, xfs, evs = [], [], [], [], []
-    for node, _depth in world.walk(root):
-        if node is not root:
-            if node.dad.id not in index:  # inside a subtree left out
-                continue
-            if node.flags & SYSTEM:
-                parts = [n.pname for n, _ in world.walk(node) if not n.flags & SYSTEM]
-                if parts:
-                    skipped.append(f"{node.pname} (holding {', '.join(parts[:5])})")
-                continue
+    stack = [(root, "null")]          # pre-order, eldest son first: each with its dad's index
+    pop, push = stack.pop, stack.append
+    while stack:
+        node, dad = pop()
+        if node.flags & SYSTEM and node is not root:    # left out, with all under it
+            parts = [n.pname for n, _ in world.walk(node) if not n.flags & SYSTEM]
+            if parts:
+                skipped.append(f"{node.pname} (holding {', '.join(parts[:5])})")
+            continue
         if node is root:
             xfs.append(world.abs_loc(node))
             hows.append("independent")
-            dads.append("null")
         else:
             xfs.append(node.xf)
             hows.append(HOW_NAMES[node.how])
-            dads.append(index[node.dad.id])
-        index[node.id] = len(names)
+        i = len(names)
+        dads.append(dad)
         names.append(node.pname)
-        ev = node.evidence
-        evs.append(ev)
+        evs.append(node.evidence)
+        c = node.son                  # youngest first onto the stack
+        while c is not None:
+            push((c, i))
+            c = c.ebro
     n = len(names)
     Rs = np.array([x.R for x in xfs], dtype=float).reshape(n, 9)
     ps = np.array([x.p for x in xfs], dtype=float).reshape(n, 3)
