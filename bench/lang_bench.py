@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import resource
 import subprocess
 import sys
 import tempfile
@@ -57,18 +58,25 @@ def _throughput(quick: bool, log, work: Path) -> list[Figure]:
     return figs
 
 
-def _cmd_times(args: list[str], runs: int, cwd: Path, warmup: int = 1) -> list[float]:
+def _cmd_times(args: list[str], runs: int, cwd: Path, warmup: int = 1,
+               cpus: list | None = None) -> list[float]:
+    """Wall times of ``runs`` runs of a child Python (after ``warmup`` runs not counted); the
+    children's CPU times (user and system, from getrusage) are appended to ``cpus``."""
     env = child_env()
     out = []
     for i in range(warmup + runs):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = clock()
         p = subprocess.run([sys.executable, *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
         dt = clock() - t
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         if p.returncode != 0:
             raise RuntimeError(f"{' '.join(args)} exited {p.returncode}: {p.stderr[-2000:]}")
         if i >= warmup:
             out.append(dt)
+            if cpus is not None:
+                cpus.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
     return out
 
 
@@ -82,19 +90,34 @@ def _startup(quick: bool, log, work: Path) -> list[Figure]:
     one.write_text("print 1\n", encoding="utf-8")
     runs = 3 if quick else 7
     figs = []
+    cpu_of = {}
     for word in ("check", "fmt"):
-        ts = _cmd_times(["-m", "pointing.runtime.cli", word, one.name], runs, work)
-        log(f"  ptr {word} start-up: {', '.join(f'{t:.3f}' for t in ts)} s")
+        cs: list = []
+        ts = _cmd_times(["-m", "pointing.runtime.cli", word, one.name], runs, work, cpus=cs)
+        cpu_of[word] = cs
+        log(f"  ptr {word} start-up: {', '.join(f'{t:.3f}' for t in ts)} s "
+            f"(CPU time {', '.join(f'{c:.3f}' for c in cs)} s)")
         figs.append(Figure("startup", f"ptr {word} one line, start-up (s)", median(ts), "s",
-                           ("<", CHECK_STARTUP_TARGET), fmt="{:.3f}", extra={"times_s": ts}))
+                           ("<", CHECK_STARTUP_TARGET), fmt="{:.3f}",
+                           extra={"times_s": ts, "cpu_times_s": cs}))
     # For comparison: the bare interpreter.
-    ts = _cmd_times(["-c", "pass"], runs, work)
+    cs = []
+    ts = _cmd_times(["-c", "pass"], runs, work, cpus=cs)
+    log(f"  python -c pass: {', '.join(f'{t:.3f}' for t in ts)} s "
+        f"(CPU time {', '.join(f'{c:.3f}' for c in cs)} s)")
     figs.append(Figure("startup", "python -c pass, start-up (s)", median(ts), "s", None,
-                       fmt="{:.3f}", shown_target="(reference)", extra={"times_s": ts}))
+                       fmt="{:.3f}", shown_target="(reference)",
+                       extra={"times_s": ts, "cpu_times_s": cs}))
     check = figs[0].value
     figs.append(Figure("startup", "ptr check one line / python -c pass (ratio)", check / median(ts),
                        "", ("<=", RATIO_TARGET), fmt="{:.1f}",
                        shown_target=f"<= {RATIO_TARGET:.0f} (the same run)"))
+    # The same runs by the children's CPU time: what the commands cost, whatever else the
+    # machine is doing (on a quiet machine the two agree); information beside the figure above.
+    if median(cs) > 0:
+        figs.append(Figure("startup", "  the same, by CPU time (ratio)",
+                           median(cpu_of["check"]) / median(cs), "", None, fmt="{:.1f}",
+                           shown_target="(CPU time of the same runs)"))
     runs = 3 if quick else 5
     ts = _cmd_times(["-m", "pointing.runtime.cli", "run", one.name], runs, work)
     log(f"  ptr run start-up: {', '.join(f'{t:.3f}' for t in ts)} s")
