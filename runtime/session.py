@@ -11,10 +11,11 @@ The arm cannot be put back (it moved physically); ARM always shows where it
 really is.
 
 The session talks to its arm only through :class:`~pointing.runtime.arms.base.Manipulator`
-(never asking which arm it has): computer-made motions go through ``move_to_pose`` with the
-session's ``confirm`` callback, the simulated person's queued actions through ``touch_q`` and
-``person_moves_to``, and ``free`` with nothing queued through ``hand_guide`` (waiting on the
-``jog_hook`` that the interpreter supplies).
+(never asking which arm it has): computer-made motions are planned (``plan_to_pose``, which
+may lift the tip off a touch first) and made (``execute``) with the session's ``confirm``
+callback, the simulated person's queued actions through ``touch_q`` and ``person_moves_to``,
+and ``free`` with nothing queued through ``hand_guide`` (waiting on the ``jog_hook`` that the
+interpreter supplies).
 
 Lengths in the tree and on the stacks are in the session's unit
 (``set units``, default inches); the arm works in metres.
@@ -654,13 +655,19 @@ class Session:
                 raise PtrTypeError(f"dmove needs a vector or a trans on top of {reg}:, not a scalar")
         target_arm = target_m * rel.inverse()
         try:
-            self.arm.move_to_pose(self._to_matrix(target_arm), confirm=self.confirm)
+            # From a touch, a path that would collide may first lift the tip off (announced
+            # in the plan, which a live arm confirms; a refused plan moves nothing).
+            plan = self.arm.plan_to_pose(self._to_matrix(target_arm), lift_off=True)
+            self.arm.execute(plan, confirm=self.confirm)
         except ArmError as e:
             hint = None
             if e.kind == "refused" and self.confirm is None:
                 hint = ("a script moves a live robot only when it is run with ptr run "
                         "--allow-motion (each motion is still announced)")
             raise PtrRuntimeError(str(e), hint=hint) from None
+        if plan.lift:
+            self.out(f"{op}: lifted {plan.lift_text} first: from the touch, the path would "
+                     "collide")
         self.sync_arm()
         if self.after_motion:
             self.after_motion()

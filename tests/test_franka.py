@@ -445,3 +445,53 @@ def test_without_franky_the_error_names_the_extra():
                        input="print 1\n", capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert "pip install 'pointing[franka]'" in r.stderr and "Traceback" not in r.stderr
+
+
+class _Recording:
+    """franky, with the joint motions the driver makes recorded (target, speed factor)."""
+
+    def __init__(self, franky, seen):
+        self._franky, self._seen = franky, seen
+
+    def __getattr__(self, name):
+        return getattr(self._franky, name)
+
+    def JointMotion(self, state, relative_dynamics_factor):
+        self._seen.append((np.array(state.position), relative_dynamics_factor))
+        return self._franky.JointMotion(state, relative_dynamics_factor=relative_dynamics_factor)
+
+
+def test_a_motion_from_a_touch_lifts_off_first_announced_and_slowly(arm, sim, model,
+                                                                    monkeypatch):
+    """The FR3's tip on the table in the bracket's bore; over the bracket from there the straight
+    path collides: the plan lifts the tip an inch off the table first, says so in the motion
+    that is confirmed (once), refuses without moving when declined, and makes the lift as its
+    own joint motion at 10% speed at most, then the rest at `set speed`."""
+    from pointing.runtime.arms.sim import INCH
+    q_touch = model.touch_q(model.frame_pose("bracket::bore")[:3, 3])
+    sim.person_moves_to(q_touch, settle=0.5)
+    assert [name for name, _ in model.touched(arm.q)] == ["table"]
+    arm.set_speed(0.3)
+    target = arm.arm_pose()
+    target[:3, 3] += np.array([6.0, 0.0, 2.0]) * INCH
+    with pytest.raises(ArmError, match="the path would collide"):
+        arm.plan_to_pose(target)                     # as before: no lift unless asked for
+    plan = arm.plan_to_pose(target, lift_off=True)
+    assert plan.lift == pytest.approx(INCH) and len(plan.path) == 3
+    assert plan.text.startswith("first lift the tip 0.0254 m off table (along its surface's "
+                                "normal), straight, at 10% speed, about ")
+    assert "; then move the FR3's flange from " in plan.text and "at 30% speed" in plan.text
+    before = sim.q
+    with pytest.raises(ArmError, match="declined; nothing moved"):
+        arm.execute(plan, confirm=lambda p: False)
+    assert _still(sim, before)
+    seen, asked = [], []
+    monkeypatch.setattr(arm, "_franky", _Recording(arm._franky, seen))
+    q = arm.execute(plan, confirm=lambda p: asked.append(p) or True)
+    assert asked == [plan]
+    assert [(round(f.velocity, 9), round(f.acceleration, 9), round(f.jerk, 9))
+            for _, f in seen] == [(0.1, 0.1, 0.1), (0.3, 0.3, 0.3)]
+    assert np.allclose(seen[0][0], plan.path[1], atol=1e-6)
+    assert np.allclose(seen[1][0], plan.q_to, atol=1e-6)
+    assert np.max(np.abs(q - plan.q_to)) < TRACK
+    assert np.linalg.norm(arm.arm_pose()[:3, 3] - target[:3, 3]) < REACH

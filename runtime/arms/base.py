@@ -34,7 +34,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose"]
+__all__ = ["ArmError", "MotionPlan", "Confirm", "Manipulator", "as_vector", "as_pose", "LIFT_SPEED"]
 
 
 class ArmError(Exception):
@@ -106,14 +106,25 @@ class MotionPlan:
     ``path`` is the joint-space path the arm will follow (at least the start and the end), every
     segment already checked for collisions.  ``speed`` is the fraction of the arm's maximum
     joint speed it will move at, ``duration`` an estimate in seconds, and ``text`` a one-line
-    description for the announcement (in the session's units)."""
+    description for the announcement (in the session's units).
+
+    A motion that starts with the pointer tip touching a part, planned with ``lift_off``
+    (amove, dmove), may first lift the tip off it: ``lift`` is that straight move's length
+    (m; 0: none), ``lift_text`` says it for people ("the tip 1.000 in off bracket, along its
+    surface's normal"), and ``path[:2]`` is its segment."""
     q_from: np.ndarray
     q_to: np.ndarray
     path: tuple[np.ndarray, ...] = field(default=())
     speed: float = 1.0
     duration: float = 0.0
     text: str = ""
+    lift: float = 0.0
+    lift_text: str = ""
 
+
+#: The fastest a live arm lifts its pointer tip off a touch (``MotionPlan.lift``), as a
+#: fraction of its maximum joint speed (``set speed`` slower still if it is slower).
+LIFT_SPEED = 0.1
 
 #: Asked before a computer-made motion of a live robot starts: True to go, False to refuse.
 Confirm = Callable[[MotionPlan], bool]
@@ -199,9 +210,11 @@ class Manipulator(abc.ABC):
 
     # --- motion under computer control ---------------------------------------------------
     @abc.abstractmethod
-    def plan_to_pose(self, target_pose: np.ndarray) -> MotionPlan:
+    def plan_to_pose(self, target_pose: np.ndarray, lift_off: bool = False) -> MotionPlan:
         """Plan a computer-made motion that puts ARM at ``target_pose``: IK from the current
-        joints and a collision-checked path.  Never moves the arm."""
+        joints and a collision-checked path.  With ``lift_off``, a path that would collide
+        from a pose where the pointer tip touches a part may begin with a short straight lift
+        of the tip off it (``MotionPlan.lift``).  Never moves the arm."""
 
     @abc.abstractmethod
     def plan_to_joints(self, q: Sequence[float]) -> MotionPlan:
@@ -272,6 +285,11 @@ class Manipulator(abc.ABC):
         """A length in the session's unit, for messages: ``"2.5 inches"``."""
         name, m = getattr(self, "_unit_name", "m"), getattr(self, "_unit_metres", 1.0)
         return f"{metres / m:.{digits}g} {name}"
+
+    def lift_words(self, length: float, parts: str, how: str) -> str:
+        """A lift of the tip off a touch, for people: ``the tip 1 inches off bracket (along
+        its surface's normal)`` (``MotionPlan.lift_text``)."""
+        return f"the tip {self.length_text(length, 3)} off {parts} ({how})"
 
     def point_text(self, p: Sequence[float], digits: int = 4) -> str:
         """A point in the session's unit, for messages: ``"(20, 40, 0) inches"``."""

@@ -35,7 +35,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from pointing.runtime.arms.base import ArmError, Confirm, Manipulator, MotionPlan
+from pointing.runtime.arms.base import LIFT_SPEED, ArmError, Confirm, Manipulator, MotionPlan
 
 __all__ = ["FrankaArm", "parse_robot_spec", "import_franky", "FR3_DOF", "EXTRA_HINT"]
 
@@ -55,6 +55,10 @@ SETTLE_MAX = 3.0
 SETTLE_WALL = 30.0
 #: How often a blocking motion looks for Ctrl-C (s).
 POLL = 0.02
+
+
+class _Stopped(Exception):
+    """A stop asked for between two segments of a motion's path."""
 
 
 def import_franky():
@@ -318,43 +322,59 @@ class FrankaArm(Manipulator):
                            "input")
         self.speed = f
 
-    def plan_to_pose(self, target_pose: np.ndarray) -> MotionPlan:
-        """IK on the model from the measured joints, then the path checked.  Never moves."""
+    def plan_to_pose(self, target_pose: np.ndarray, lift_off: bool = False) -> MotionPlan:
+        """IK on the model from the measured joints, then the path checked (with ``lift_off``,
+        after a lift of the tip off what it touches on the model, if the path would collide
+        without it).  Never moves."""
         self._usable()
         q0 = self._read()
         q1 = self.model.solve_ik(target_pose, q0)
-        return self._plan(q0, q1)
+        return self._plan(q0, q1, lift_off)
 
     def plan_to_joints(self, q: Sequence[float]) -> MotionPlan:
         self._usable()
         q0 = self._read()
         return self._plan(q0, self.model.check_limits(q))
 
-    def _plan(self, q0: np.ndarray, q1: np.ndarray) -> MotionPlan:
+    def _plan(self, q0: np.ndarray, q1: np.ndarray, lift_off: bool = False) -> MotionPlan:
         q1 = self.model.check_limits(q1)
         hit = self.model.path_collision(q0, q1)
+        lift = None
         if hit is not None:
-            s, pairs = hit
-            raise ArmError("the path would collide: " + "; ".join(f"{a} with {b}" for a, b in pairs)
-                           + f" at {100 * s:.0f}% of the way; nothing moved", "collision")
-        duration = self._duration(q1 - q0)
-        p0, p1 = self.model.arm_pose(q0), self.model.arm_pose(q1)
+            lift = self.model.lift_off(q0, q1) if lift_off else None
+            if lift is None:
+                s, pairs = hit
+                raise ArmError("the path would collide: " + "; ".join(f"{a} with {b}" for a, b in pairs)
+                               + f" at {100 * s:.0f}% of the way; nothing moved", "collision")
+        start = q0 if lift is None else lift[0]
+        duration = self._duration(q1 - start)
+        p0, p1 = self.model.arm_pose(start), self.model.arm_pose(q1)
         turn = math.degrees(_angle(p0[:3, :3].T @ p1[:3, :3]))
         text = (f"move the FR3's flange from {self.point_text(p0[:3, 3])} to "
                 f"{self.point_text(p1[:3, 3])} ({self.length_text(np.linalg.norm(p1[:3, 3] - p0[:3, 3]))}"
-                f", turning {turn:.3g}°; joints by up to {math.degrees(np.max(np.abs(q1 - q0))):.3g}°)"
+                f", turning {turn:.3g}°; joints by up to {math.degrees(np.max(np.abs(q1 - start))):.3g}°)"
                 f" at {100 * self.speed:.3g}% speed, about {duration:.1f} s")
-        return MotionPlan(q0, q1, (q0, q1), self.speed, duration, text)
+        if lift is None:
+            return MotionPlan(q0, q1, (q0, q1), self.speed, duration, text)
+        q_lift, length = lift[:2]
+        words = self.lift_words(*lift[1:])
+        slow = min(self.speed, LIFT_SPEED)
+        up = self._duration(q_lift - q0, slow)
+        text = (f"first lift {words}, straight, at {100 * slow:.3g}% speed, about {up:.1f} s; "
+                f"then {text}")
+        return MotionPlan(q0, q1, (q0, q_lift, q1), self.speed, up + duration, text,
+                          lift=length, lift_text=words)
 
-    def _duration(self, dq: np.ndarray) -> float:
+    def _duration(self, dq: np.ndarray, speed: float | None = None) -> float:
         """A time estimate: each joint accelerates, cruises and brakes at the scaled limits."""
         r = self._robot
+        speed = self.speed if speed is None else speed
         try:
-            v = np.array(r.joint_velocity_limit.get(), float) * self.speed
-            a = np.array(r.joint_acceleration_limit.get(), float) * self.speed
+            v = np.array(r.joint_velocity_limit.get(), float) * speed
+            a = np.array(r.joint_acceleration_limit.get(), float) * speed
         except Exception:
-            v = np.array([2.175] * 4 + [2.61] * 3) * self.speed
-            a = np.array([15, 7.5, 10, 12.5, 15, 20, 20], float) * self.speed
+            v = np.array([2.175] * 4 + [2.61] * 3) * speed
+            a = np.array([15, 7.5, 10, 12.5, 15, 20, 20], float) * speed
         d = np.abs(dq)
         t = np.where(d > v * v / a, d / v + v / a, 2.0 * np.sqrt(d / a))
         return float(np.max(t))
@@ -378,15 +398,26 @@ class FrankaArm(Manipulator):
         self._usable()
         self._check_start(plan)   # the person may have moved it while we asked
         self._stop_requested.clear()
-        motion = f.JointMotion(f.JointState(np.asarray(plan.q_to, float)),
-                               relative_dynamics_factor=f.RelativeDynamicsFactor(plan.speed))
+        if plan.lift:   # a lift off a touch first, slowly, as its own joint motion; the rest
+            ends = list(plan.path[1:])
+            speeds = [min(plan.speed, LIFT_SPEED)] + [plan.speed] * (len(ends) - 1)
+        else:
+            ends, speeds = [plan.q_to], [plan.speed]
         self._moving = True
         error: ArmError | None = None
         try:
             try:
-                self._robot.move(motion, asynchronous=True)
-                while not self._robot.join_motion(timeout=POLL):
-                    pass
+                for end, speed in zip(ends, speeds):
+                    if self._stop_requested.is_set():   # stopped between two segments
+                        raise _Stopped()
+                    motion = f.JointMotion(f.JointState(np.asarray(end, float)),
+                                           relative_dynamics_factor=f.RelativeDynamicsFactor(speed))
+                    self._robot.move(motion, asynchronous=True)
+                    while not self._robot.join_motion(timeout=POLL):
+                        pass
+            except _Stopped:
+                error = ArmError("the motion was stopped part-way; ARM is where the robot "
+                                 "stopped", "stopped")
             except KeyboardInterrupt:
                 self.stop()
                 self._join_quietly()

@@ -62,6 +62,14 @@ SHAFT_BLOCK = 0.02
 SHAFT_RADIUS = 0.0015
 TIP_FREE = 0.01
 SHAFT_LABEL = "the pointer's shaft"
+#: A computer-made motion that would collide from a pose where the pointer tip touches a part
+#: (its tip within TOUCH_GAP of the part's surface, or inside it) first lifts the tip off: a
+#: straight move of the first of LIFT_DISTANCES that clears the rest of the way, along the
+#: touched surfaces' normal (else back along the pointer), its tip within LIFT_STRAIGHT of the
+#: straight line all the way.  A live arm makes it at base.LIFT_SPEED at most.
+TOUCH_GAP = 0.005
+LIFT_DISTANCES = (INCH, 2 * INCH)
+LIFT_STRAIGHT = 0.0005
 #: Where the default workstation welds the arm base (DH frame 0), world axes.
 DEFAULT_BASE_POSITION = np.array([25 * INCH, 22 * INCH, 0.0])
 
@@ -937,19 +945,108 @@ class SimulatedArm(Manipulator):
                 f"{self._joint_text(i, self._lower[i])} … {self._joint_text(i, self._upper[i])}")
 
     # --- Motion under computer control --------------------------------------------------
-    def _plan(self, q: np.ndarray, what: str) -> MotionPlan:
-        hit = self.path_collision(self._q, q)
-        if hit is not None:
+    def _plan(self, q: np.ndarray, what: str, lift_off: bool = False) -> MotionPlan:
+        q0 = self._q.copy()
+        hit = self.path_collision(q0, q)
+        if hit is None:
+            return MotionPlan(q0, q.copy(), (q0, q.copy()), 1.0, 0.0, what)
+        lift = self.lift_off(q0, q) if lift_off else None
+        if lift is None:
             s, pairs = hit
             raise ArmError(f"the path would collide: {self._pair_text(pairs)} at "
                            f"{100 * s:.0f}% of the way", "collision")
-        return MotionPlan(self._q.copy(), q.copy(), (self._q.copy(), q.copy()), 1.0, 0.0, what)
+        q_lift, length = lift[:2]
+        text = self.lift_words(*lift[1:])
+        return MotionPlan(q0, q.copy(), (q0, q_lift, q.copy()), 1.0, 0.0,
+                          f"first lift {text}; then {what}", lift=length, lift_text=text)
 
-    def plan_to_pose(self, target_pose) -> MotionPlan:
+    def plan_to_pose(self, target_pose, lift_off: bool = False) -> MotionPlan:
         """IK from the current joints, then the joint-space straight path checked for
-        collisions.  Never moves the arm."""
+        collisions (with ``lift_off``, after a lift of the tip off what it touches, if the
+        path would collide without it: :meth:`lift_off`).  Never moves the arm."""
         q = self.solve_ik(target_pose, self._q)
-        return self._plan(q, f"ARM to {self.point_text(self.arm_pose(q)[:3, 3])}")
+        return self._plan(q, f"ARM to {self.point_text(self.arm_pose(q)[:3, 3])}", lift_off)
+
+    def touched(self, q=None) -> list[tuple[str, np.ndarray]]:
+        """What the physical pointer tip touches at ``q`` (default: the current joints): each
+        part (or the table) whose surface is within TOUCH_GAP of the tip, or that holds it,
+        with the surface's outward normal nearest the tip (world, unit); [] if none, or if
+        the scene's shapes cannot say (a shape Drake gives no distance to a point for)."""
+        q = self._q if q is None else self._joints(q)
+        tip = self.tip_position(q)          # (leaves the work context at q)
+        query = self._query()
+        try:
+            near = query.ComputeSignedDistanceToPoint(tip, TOUCH_GAP)
+        except RuntimeError:
+            return []
+        inspector = query.inspector()
+        out: dict[str, np.ndarray] = {}
+        for d in near:
+            if d.id_G == self._shaft_id or d.distance > TOUCH_GAP:
+                continue
+            body = self._plant.GetBodyFromFrameId(inspector.GetFrameId(d.id_G))
+            if body is not None and body.model_instance() == self._arm:
+                continue
+            n = np.asarray(d.grad_W, float).reshape(3)
+            size = float(np.linalg.norm(n))
+            if not math.isfinite(size) or size < 1e-9:
+                continue
+            name = self._geometry_name(inspector, d.id_G)
+            out[name] = out.get(name, np.zeros(3)) + n / size
+        return [(name, n / np.linalg.norm(n)) for name, n in sorted(out.items())
+                if np.linalg.norm(n) > 1e-9]
+
+    def lift_off(self, q0, q1) -> tuple[np.ndarray, float, str, str] | None:
+        """A lift of the tip off what it touches at ``q0`` that clears the way to ``q1``:
+        (joints after the lift, its length, what it leaves, which way: the words of
+        :meth:`Manipulator.lift_words`), or None if the tip touches nothing
+        or no lift clears the way.  The lift is a straight move of the tip (within
+        LIFT_STRAIGHT of the line), the pointer keeping its orientation, of the first of
+        LIFT_DISTANCES after which the joint-space path to ``q1`` is clear; along the mean of
+        the touched surfaces' normals, else back along the pointer.  Both paths are checked
+        for collisions.  Never moves the arm."""
+        q0, q1 = self._joints(q0, "the start joints"), self._joints(q1, "the end joints")
+        touched = self.touched(q0)
+        if not touched:
+            return None
+        T0 = self.arm_pose(q0)
+        tip0 = T0[:3, :3] @ self._tip_offset + T0[:3, 3]
+        ways = []
+        n = sum(v for _, v in touched)
+        if np.linalg.norm(n) > 0.3:
+            ways.append((n / np.linalg.norm(n), "along its surface's normal" if len(touched) == 1
+                         else "along the mean of their surfaces' normals"))
+        axis = T0[:3, :3] @ self._tip_offset
+        if np.linalg.norm(axis) > 1e-6:
+            ways.append((-axis / np.linalg.norm(axis), "back along the pointer"))
+        names = " and ".join(name for name, _ in touched)
+        for way, how in ways:
+            for length in LIFT_DISTANCES:
+                T = T0.copy()
+                T[:3, 3] += way * length
+                try:
+                    ql = self.solve_ik(T, q0)
+                except ArmError:
+                    continue
+                if not self._straight(q0, ql, tip0, way, length):
+                    continue
+                if self.path_collision(q0, ql) is not None or \
+                        self.path_collision(ql, q1) is not None:
+                    continue
+                return ql, length, names, how
+        return None
+
+    def _straight(self, q0, q1, tip0, way, length, samples: int = 16) -> bool:
+        """Whether the tip goes straight along ``way`` from ``tip0`` for ``length`` on the
+        joint-space line ``q0`` → ``q1`` (within LIFT_STRAIGHT of the line, never back)."""
+        last = -LIFT_STRAIGHT
+        for k in range(1, samples + 1):
+            p = self.tip_position(q0 + (k / samples) * (q1 - q0)) - tip0
+            along = float(p @ way)
+            if np.linalg.norm(p - along * way) > LIFT_STRAIGHT or along < last - 1e-9:
+                return False
+            last = along
+        return abs(last - length) <= LIFT_STRAIGHT
 
     def plan_to_joints(self, q) -> MotionPlan:
         """A joint motion to `q`: limits and the straight path checked.  Never moves."""
