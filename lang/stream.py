@@ -34,11 +34,14 @@ closed makes the rest of the text one comment, which is held), not by the number
 """
 from __future__ import annotations
 
-import struct
-import tempfile
 from collections import deque
+from collections.abc import Iterable, Iterator, Sequence
+from functools import lru_cache
 from pathlib import Path
-from typing import Iterable, Iterator, Sequence, TextIO
+
+TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
+if TYPE_CHECKING:
+    from typing import TextIO
 
 from . import ast as A
 from .checker import EXPANDS, _Checker, check_expanded
@@ -219,7 +222,7 @@ def _last_line(node, hi: int) -> int:
         for x in node:
             hi = _last_line(x, hi)
         return hi
-    fields = getattr(t, "__dataclass_fields__", None)
+    fields = getattr(t, "__record_fields__", None)
     if fields:
         for n in fields:
             hi = _last_line(getattr(node, n), hi)
@@ -235,20 +238,24 @@ def _defined(st, t: _Text):
 
 
 # -- records on disk: (anchor, warning?, rendered text) --------------------------------------
-_HEAD = struct.Struct("<qBI")
+@lru_cache(maxsize=1)
+def _head():
+    import struct   # here: a check that finds nothing writes no record
+    return struct.Struct("<qBI")
 
 
 def _write(f, anchor: int, warn: bool, text: str) -> None:
     b = text.encode("utf-8", "surrogatepass")
-    f.write(_HEAD.pack(anchor, warn, len(b)))
+    f.write(_head().pack(anchor, warn, len(b)))
     f.write(b)
 
 
 def _read(f):
-    h = f.read(_HEAD.size)
-    if len(h) < _HEAD.size:
+    head = _head()
+    h = f.read(head.size)
+    if len(h) < head.size:
         return None
-    anchor, warn, n = _HEAD.unpack(h)
+    anchor, warn, n = head.unpack(h)
     return anchor, bool(warn), f.read(n).decode("utf-8", "surrogatepass")
 
 
@@ -311,6 +318,7 @@ class _Queue:
         self.base, self.hot = self.tail, []
         if len(self.mem) > QUEUE_RECORDS:
             if self.disk is None:
+                import tempfile
                 self.disk = tempfile.TemporaryFile(prefix="ptr-check-queue-")
             self.disk.seek(0, 2)
             for anchor, text in self.mem:
@@ -375,7 +383,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     run = checker.run
     problems = checker.problems
     syntax: list[str] = []
-    spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
+    spool = None    # made at the first problem (tempfile costs milliseconds to import)
     errors = warnings = 0
     budget = MAX_ERRORS
     index = 0
@@ -411,6 +419,9 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
                 if tp is not A.MacroCall:   # a definition or use: its positions live on
                     stmt = _defined(stmt, t)
                 check_expanded(checker, expander, stmt, base_dir)
+            if problems and spool is None:
+                import tempfile
+                spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES, prefix="ptr-check-")
             for anchor, _, e in problems:
                 warn = e.severity == "warning"
                 warnings += warn
@@ -423,11 +434,12 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
         # each action never carried out after the findings of its own statement.
         for s in syntax:
             print(s, file=out)
-        spool.seek(0)
+        if spool is not None:
+            spool.seek(0)
         waiting = queue.waiting()
         w = next(waiting, None)
         while True:
-            r = _read(spool)
+            r = _read(spool) if spool is not None else None
             if r is None:
                 break
             while w is not None and w[0] < r[0]:
@@ -440,6 +452,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
             warnings += 1
             w = next(waiting, None)
     finally:
-        spool.close()
+        if spool is not None:
+            spool.close()
         queue.close()
     return errors, warnings
