@@ -26,7 +26,6 @@ the script.
 """
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Sequence
 from itertools import islice
@@ -176,7 +175,7 @@ class _Checker:
             self._param(a)
         if type(a) is not A.Number:
             raise _Fail("a number is needed here", getattr(a, "pos", None), kind=PtrTypeError)
-        if math.isinf(a.value) or a.value != a.value:
+        if a.value - a.value != 0.0:   # inf or nan (x - x is nan): not finite
             raise _Fail("this number is too large", a.pos)
 
     def _node(self, spec) -> None:

@@ -13,7 +13,6 @@ path returns a program, it is the one Lark builds, position for position.
 """
 from __future__ import annotations
 
-import math
 import re
 from . import ast as A
 from .fileio import package_folder
@@ -334,7 +333,7 @@ class _Fast:
 
     def num(self, val: str, pos: Pos) -> A.Number:
         x = float(val)
-        if not math.isfinite(x):
+        if x - x != 0.0:   # inf (x - x is nan): not finite, as math.isfinite says
             raise _Bail
         return _Number(x, pos)
 

@@ -31,7 +31,6 @@ What an argument may stand for
 """
 from __future__ import annotations
 
-import math
 import os
 import re
 from collections.abc import Callable, Sequence
@@ -208,7 +207,8 @@ NUMBER, VALUE, NODE, NEWNAME, FRAME, PATH, ARG = (
 def _describe_arg(arg) -> str:
     if isinstance(arg, A.Number):
         v = arg.value
-        return f"the number {fmt_number(v) if math.isfinite(v) else '1e999' if v > 0 else '-1e999'}"
+        finite = v - v == 0.0   # as math.isfinite says (x - x is nan for inf and nan)
+        return f"the number {fmt_number(v) if finite else '1e999' if v > 0 else '-1e999'}"
     if isinstance(arg, A.Name):
         return f"the name {arg.text}"
     if isinstance(arg, A.Word):

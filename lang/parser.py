@@ -9,7 +9,6 @@ exception never leaves this module.
 from __future__ import annotations
 
 import gc
-import math
 import re
 from functools import lru_cache
 
@@ -124,7 +123,7 @@ class _Build:
 
     def _num(self, tok: Token) -> A.Number:
         x = float(tok.value)
-        if not math.isfinite(x):
+        if x - x != 0.0:   # inf (x - x is nan): not finite, as math.isfinite says
             raise self._err(f"the number {clip(tok.value)} is too large", tok,
                             "numbers must be below about 1.8e308")
         return A.Number(x, self._p(tok))

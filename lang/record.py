@@ -27,11 +27,9 @@ making each class about 0.5 ms (it compiles half a dozen methods a class); ``ptr
 starts in a few tens of milliseconds, and the AST alone has 45 classes.  Here no source is
 compiled: ``__init__``, ``__eq__``, ``__hash__`` and ``__repr__`` are small functions
 written here for each number of fields, with their parameters or attributes (and the
-names in repr's text) renamed to the class's fields; the other methods are closures.
+names in repr's text) renamed to the class's fields; the other methods are shared.
 """
 from __future__ import annotations
-
-from operator import attrgetter
 
 __all__ = ["FrozenInstanceError", "field", "fields", "is_record", "record", "replace"]
 
@@ -350,53 +348,48 @@ def _label(const, names: tuple):
     return const
 
 
+_CODES: dict = {}    # (template, field names) → its code, renamed (classes share many)
+
+
 def _renamed(template, names: tuple):
     """``template`` (written for ``_f0 _f1 …``) reading the fields ``names`` instead (and,
     in its text, ``_f0=`` … written as ``name=``)."""
-    to = {f"_f{i}": n for i, n in enumerate(names)}
-    code = template.__code__
-    consts = tuple(_label(c, names) for c in code.co_consts)
-    return _function(code.replace(co_names=tuple(to.get(n, n) for n in code.co_names),
-                                  co_consts=consts),
-                     template.__globals__, template.__name__)
+    code = _CODES.get((template, names))
+    if code is None:
+        to = {f"_f{i}": n for i, n in enumerate(names)}
+        code = template.__code__
+        code = _CODES[template, names] = code.replace(
+            co_names=tuple(to.get(n, n) for n in code.co_names),
+            co_consts=tuple(_label(c, names) for c in code.co_consts))
+    return _function(code, template.__globals__, template.__name__)
 
 
-def _key(names: tuple):
-    """A function of a record giving the tuple of the named fields."""
-    if not names:
-        return lambda self: ()
-    if len(names) == 1:
-        get = attrgetter(names[0])
-        return lambda self: (get(self),)
-    return attrgetter(*names)
+# -- what every record shares -----------------------------------------------------------
+def __setattr__(self, name, value):
+    raise FrozenInstanceError(f"cannot assign to field {name!r}")
 
 
-def _methods(cls, names: tuple, compared: tuple, hashed: tuple, shown: tuple):
-    def __setattr__(self, name, value):
-        raise FrozenInstanceError(f"cannot assign to field {name!r}")
+def __delattr__(self, name):
+    raise FrozenInstanceError(f"cannot delete field {name!r}")
 
-    def __delattr__(self, name):
-        raise FrozenInstanceError(f"cannot delete field {name!r}")
 
-    get_all = _key(names)
-    setters = cls.__record_setters__
+def __getstate__(self):
+    return [getattr(self, n) for n in self.__record_fields__]
 
-    def __getstate__(self):
-        return list(get_all(self))
 
-    def __setstate__(self, state):
-        for (_, put), value in zip(setters, state):
-            put(self, value)
+def __setstate__(self, state):
+    for (_, put), value in zip(self.__record_setters__, state):
+        put(self, value)
 
-    return {"__eq__": _renamed(_EQS[len(compared)], compared),
-            "__hash__": _renamed(_HASHES[len(hashed)], hashed),
-            "__repr__": _renamed(_REPRS[len(shown)], shown),
-            "__setattr__": __setattr__, "__delattr__": __delattr__,
-            "__getstate__": __getstate__, "__setstate__": __setstate__}
+
+_SHARED = {"__setattr__": __setattr__, "__delattr__": __delattr__,
+           "__getstate__": __getstate__, "__setstate__": __setstate__}
+del __setattr__, __delattr__, __getstate__, __setstate__
 
 
 def record(cls):
-    """The class made a frozen, slotted record (see the module's text)."""
+    """The class made a frozen, slotted record (see the module's text).  A method the class
+    writes itself stays (as dataclasses leaves it)."""
     ns = dict(cls.__dict__)
     names = tuple(ns.get("__annotations__", {}))
     if len(names) >= len(_INITS):  # pragma: no cover - no record is that wide
@@ -418,16 +411,22 @@ def record(cls):
             shown.append(n)
     for gone in ("__dict__", "__weakref__"):
         ns.pop(gone, None)
+    qualname = cls.__qualname__
+    if ns.get("__hash__", 0) is None and "__eq__" in ns:
+        del ns["__hash__"]       # set to None by the class's own __eq__: not the class's hash
+    for k, template, which in (("__eq__", _EQS, compared), ("__hash__", _HASHES, hashed),
+                               ("__repr__", _REPRS, shown)):
+        if k not in ns:
+            f = ns[k] = _renamed(template[len(which)], tuple(which))
+            f.__qualname__ = f"{qualname}.{k}"
+    for k, f in _SHARED.items():
+        ns.setdefault(k, f)
+    ns.setdefault("__match_args__", names)
+    ns["__record_fields__"] = names
     ns["__slots__"] = names
-    ns["__qualname__"] = cls.__qualname__
+    ns["__qualname__"] = qualname
     new = type(cls)(cls.__name__, cls.__bases__, ns)
-    new.__record_fields__ = names
-    new.__record_setters__ = tuple((n, new.__dict__[n].__set__) for n in names)
-    new.__match_args__ = names
-    new.__init__ = _make_init(new, names, tuple(s for _, s in new.__record_setters__),
-                              tuple(defaults))
-    for k, f in _methods(new, names, tuple(compared), tuple(hashed), tuple(shown)).items():
-        if k not in ns:  # a method the class writes itself stays
-            f.__qualname__ = f"{new.__qualname__}.{k}"
-            setattr(new, k, f)
+    setters = new.__record_setters__ = tuple((n, new.__dict__[n].__set__) for n in names)
+    if "__init__" not in ns:
+        new.__init__ = _make_init(new, names, tuple(s for _, s in setters), tuple(defaults))
     return new

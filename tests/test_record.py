@@ -219,6 +219,25 @@ def test_record_rules():
     assert R.is_record(p) and R.is_record(P) and not R.is_record(Q) and not R.is_record(1)
 
 
+def test_a_class_writing_its_own_eq_still_gets_the_fields_hash():
+    @R.record
+    class E:
+        x: int
+
+        def __eq__(self, other):
+            return True
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class D:
+        x: int
+
+        def __eq__(self, other):
+            return True
+
+    assert E(1) == E(2) and hash(E(1)) == hash(D(1)) == hash((1,))
+    assert E.__init__.__qualname__.endswith("E.__init__") and E.__match_args__ == ("x",)
+
+
 def test_fastparse_makers_match_the_records():
     from pointing.lang import fastparse
     assert fastparse._check_makers()
