@@ -12,18 +12,20 @@ without an exponent; the rest go to ``repr``):
   doubles (Dekker's product; ``10^k`` is exact for ``k <= 22``), so ``X = D + r`` with ``D``
   the nearest integer (17 digits) and ``|r| <= 1/2``, both exact.
 * Half the spacing of the doubles at ``x``, in the same units, is ``h`` (exact: a power of
-  two times ``10^k``).  A decimal of ``d`` digits reads back as ``x`` when it is within ``h``
-  of ``X``; the nearest ``d``-digit decimal is ``X`` rounded to ``d`` digits, and if it reads
-  back, so does the one of ``d + 1`` digits.  So the fewest digits are found by trying 16,
-  then fewer while they still read back; 17 always do, since ``h > 1/2``.  That decimal, the
-  nearest of the fewest digits, is what ``repr`` writes.
+  two times ``10^k``), and ``1/2 < h < 11.1``.  A decimal reads back as ``x`` when it is
+  within ``h`` of ``X``, so 17 digits (``D``) always do; 16 do when ``X`` rounded to a
+  multiple of 10 does.  Fewer digits are a multiple of 100 or more, and only the multiple
+  ``m`` of 100 nearest ``X`` can be within ``h`` of it (the next is over 88 away): fewer
+  read back exactly when ``m`` does, and then the fewest are 17 less the trailing zeros of
+  ``m``.  That decimal, the nearest of the fewest digits, is what ``repr`` writes.
 * Anything that could go either way goes to ``repr``: a distance within 10⁻⁶ of ``h`` (a
   read-back that rounds half to even), an exact tie when rounding ``X``, a mantissa of
   exactly 1/2 (the spacing below ``x`` is half that above), ``log10`` off by one twice.
 
-The text is then laid out in fixed columns per number (sign, 17 places of integer part
-right-aligned, the point, up to 3 zeros, 17 places of decimals left-aligned), the places not
-written are NUL, and ``bytes.translate`` deletes them.  ``tests/test_numtext.py`` compares the
+The digits are made eight at a time by multiplying and shifting in 64-bit words, and laid out
+a place of the decimal point at a time (the numbers sorted by it): sign, the integer digits,
+the point, the decimals, in fixed columns; the columns not written are NUL, and
+``bytes.translate`` deletes them.  ``tests/test_numtext.py`` compares the
 result with ``repr`` on millions of floats of every kind.
 """
 from __future__ import annotations
@@ -52,10 +54,10 @@ def _two_product(a, b):
     return hi, lo
 
 
-def _rounded(D, r, h, d):
-    """``X = D + r`` rounded to ``d`` of its 17 digits, and whether that reads back as x for
+def _rounded(D, r, h, q):
+    """``X = D + r`` rounded to a multiple of ``q`` (a power of ten, or an array of them:
+    ``10**(17 - d)`` keeps ``d`` of its 17 digits), and whether that reads back as x for
     sure, and whether it is undecided (then ``repr`` decides)."""
-    q = int(_P10I[17 - d])
     t = D // q
     rem = D - t * q
     half = q // 2
@@ -103,24 +105,27 @@ def _block(x: np.ndarray, out: np.ndarray) -> np.ndarray:
     r = lo - rl                                      # X = D + r exactly
     h = np.ldexp(0.5, e2[idx] - 53) * _P10F[16 - e10]   # half the spacing at x, in units of D
     bad = (hi < 1e16) | (hi >= 1e17) | (np.abs(r) == 0.5)
+    # the fewest digits.  16 read back if X rounded to a multiple of 10 is within h of X.
+    # Fewer (a multiple M of 100 or more): since h < 11.1, only the multiple m of 100
+    # nearest X can be within h of it (the next is over 88 away), so they read back exactly
+    # when m is within h and is a multiple of 10^j: the fewest digits are 17 less the
+    # trailing zeros of m
     nd = np.full(len(idx), 17, dtype=np.int64)
     C = D.copy()
-    sel = None
-    for d in range(16, 0, -1):              # fewer digits while they still read back
-        if sel is None:
-            Cd, yes, unsure = _rounded(D, r, h, d)
-            bad |= unsure
-            sel = np.flatnonzero(yes)
-            Cd = Cd[sel]
-        else:
-            Cd, yes, unsure = _rounded(D[sel], r[sel], h[sel], d)
-            bad[sel[unsure]] = True
-            sel = sel[yes]
-            Cd = Cd[yes]
-        if not len(sel):
-            break
-        nd[sel] = d
-        C[sel] = Cd
+    C16, yes, unsure = _rounded(D, r, h, 10)
+    bad |= unsure
+    nd[yes] = 16
+    C[yes] = C16[yes]
+    M, yes, unsure = _rounded(D, r, h, 100)
+    bad |= unsure
+    sel = np.flatnonzero(yes)
+    if len(sel):
+        M = M[sel]
+        zeros = np.full(len(sel), 2, dtype=np.int64)
+        for j in range(3, 17):
+            zeros += M % _P10I[j] == 0
+        nd[sel] = 17 - zeros
+        C[sel] = M
     bad |= C >= _P10I[17]
     # the 17 digits of C in ASCII: bytes 7 … 23 of three words a number
     top = C // 10 ** 16
@@ -163,7 +168,8 @@ def _block(x: np.ndarray, out: np.ndarray) -> np.ndarray:
 
 def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
     """For each row of the float table ``M`` (n × k): ``sep.join(map(repr, row))``.  A NaN
-    or an infinity is written as ``repr`` writes it."""
+    or an infinity is written as ``repr`` writes it.  ``sep`` is ASCII, with neither a NUL
+    nor a newline (the text is cut on those)."""
     M = np.ascontiguousarray(M, dtype=np.float64)
     if M.ndim != 2:
         raise ValueError(f"rows_text takes a table (n × k), not {M.ndim} dimensions")
@@ -171,6 +177,8 @@ def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
     if k == 0:
         return [""] * n
     gap = sep.encode("ascii")
+    if b"\0" in gap or b"\n" in gap:
+        raise ValueError("the separator may hold neither a NUL nor a newline")
     width = NUM + max(len(gap), 1)          # the last number of a row ends with a newline
     buf = np.zeros((n, k, width), dtype=np.uint8)
     if gap:

@@ -84,6 +84,13 @@ def test_rows_text_joins_each_row_and_hands_what_it_cannot_do_to_repr():
     assert numtext.rows_text(M, ",") == [",".join(map(repr, row)) for row in M.tolist()]
     assert numtext.rows_text(np.zeros((0, 3))) == []
     assert numtext.rows_text(np.zeros((2, 0))) == ["", ""]
+    for bad in ("\n", "a\0"):
+        try:
+            numtext.rows_text(M, bad)
+        except ValueError:
+            pass
+        else:
+            raise AssertionError(f"separator {bad!r} accepted")
 
 
 def test_rows_text_across_blocks():
