@@ -192,11 +192,7 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     return out
 
 
-_D3 = np.array([[48 + i // 100, 48 + i // 10 % 10, 48 + i % 10] for i in range(1000)], dtype=np.uint8)
-_TZ3 = np.array([3] + [next(k for k in range(3) if i % 10 ** (k + 1)) for i in range(1, 1000)],
-                dtype=np.int8)              # trailing zeros of 0 … 999 written in 3 digits
-_P10 = 10 ** np.arange(1, 10, dtype=np.int64)
-_COL = np.arange(21, dtype=np.int8)
+_FIX_COLS = np.arange(19, dtype=np.int8)
 
 
 def _fixed6_rows(cols: np.ndarray) -> list[str]:
@@ -205,40 +201,42 @@ def _fixed6_rows(cols: np.ndarray) -> list[str]:
     :func:`_t_text`'s text.  The caller sees to it that every ``|x| < 1e9`` and every
     ``x * 1e6`` is clear of a rounding midpoint, so that rounding it in floats is exact.
 
-    The characters are made a column at a time, in numpy: each number gets 21 bytes (a
-    newline and ``T`` before the first of a row, a space, a sign, 10 integer digits, the point
-    and 6 decimals), the ones not written are zeroed and deleted at the end (0.15 s for
-    10⁵ rows, against 0.3 s by ``%`` and ``str.replace``)."""
+    The characters are made a column at a time, in numpy, a block of rows at a time: each
+    number gets 19 fixed columns (a space, a sign, 10 integer digits, the point and 6
+    decimals; the digits by :func:`pointing.lang.numtext.ascii8`), the ones not written are
+    NUL and deleted at the end."""
     m = len(cols)
-    n = 6 * m
-    q = np.rint(cols * 1e6).astype(np.int64).ravel()
-    ip, fp = np.divmod(np.abs(q), 1_000_000)
-    hi, lo = np.divmod(fp, 1000)
-    i0, i3 = np.divmod(ip, 1000)
-    i0, i2 = np.divmod(i0, 1000)
-    i0, i1 = np.divmod(i0, 1000)
-    buf = np.zeros((m, 6, 21), dtype=np.uint8)
-    buf[:, 0, 0] = 10                       # "\n": the rows are split on it
-    buf[:, 0, 1] = 84                       # "T"
-    num = buf.reshape(n, 21)
-    num[:, 2] = 32
-    num[:, 3] = np.where(q < 0, 45, 0)      # "-", not for a number that rounds to 0
-    num[:, 4] = 48 + i0
-    num[:, 5:8] = _D3[i1]
-    num[:, 8:11] = _D3[i2]
-    num[:, 11:14] = _D3[i3]
-    num[:, 14] = 46
-    num[:, 15:18] = _D3[hi]
-    num[:, 18:21] = _D3[lo]
-    digits = np.ones(n, dtype=np.int8)      # of the integer part: no leading zeros
-    for p in _P10:
-        digits += ip >= p
-    zeros = np.where(lo == 0, 3 + _TZ3[hi], _TZ3[lo])          # trailing, of the decimals
-    end = np.where(zeros == 6, 14, 21 - zeros).astype(np.int8)  # no decimals: no point
-    keep = (_COL >= (14 - digits)[:, None]) & (_COL < end[:, None])
-    keep[:, :4] = True
-    num *= keep
-    return buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")[1:]
+    buf = np.zeros((m, 6 * 19 + 2), dtype=np.uint8)
+    buf[:, 0] = 84                          # "T"
+    buf[:, -1] = 10                         # "\n": the rows are split on it
+    step = numtext.BLOCK // 6
+    for start in range(0, m, step):
+        stop = min(start + step, m)
+        q = np.rint(cols[start:stop] * 1e6).astype(np.int64).ravel()
+        a = np.abs(q)
+        hi = a // 10 ** 8                   # |q| < 10**15: 16 digits, 10 + 6
+        words = np.empty((len(q), 2), dtype=np.uint64)
+        words[:, 0] = numtext.ascii8(hi)
+        words[:, 1] = numtext.ascii8(a - hi * 10 ** 8)
+        num = np.zeros((len(q), 19), dtype=np.uint8)
+        num[:, 0] = 32
+        num[:, 1] = np.where(q < 0, 45, 0)  # "-", not for a number that rounds to 0
+        digits = words.view(np.uint8)
+        num[:, 2:12] = digits[:, :10]
+        num[:, 12] = 46
+        num[:, 13:19] = digits[:, 10:]
+        ip = a // 1_000_000
+        first = np.full(len(q), 11, dtype=np.int8)   # the integer's first digit: no leading 0
+        for k in range(1, 10):
+            first -= ip >= 10 ** k
+        fp = a - ip * 1_000_000
+        last = np.full(len(q), 18, dtype=np.int8)    # the last decimal: no trailing 0
+        for k in range(1, 6):
+            last -= fp % 10 ** k == 0
+        last = np.where(fp == 0, 11, last)           # no decimals: no point either
+        num *= (_FIX_COLS >= first[:, None]) & (_FIX_COLS <= last[:, None]) | (_FIX_COLS < 2)
+        buf[start:stop, 1:-1] = num.reshape(stop - start, 6 * 19)
+    return buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")[:-1]
 
 
 _ZEROS = re.compile(r"\.?0+(?= |$)")

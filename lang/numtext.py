@@ -69,7 +69,7 @@ def _rounded(D, r, h, q):
     return C, yes & ~unsure, unsure
 
 
-def _ascii8(n: np.ndarray) -> np.ndarray:
+def ascii8(n: np.ndarray) -> np.ndarray:
     """For each ``0 <= n < 10**8``: a uint64 whose 8 bytes, in memory order (little-endian),
     are n's 8 digits in ASCII, zero-padded.  Digits split by multiply and shift, all lanes of
     the word at once: 4 + 4, then 2 + 2 in each half, then 1 + 1 (checked for every n by
@@ -133,8 +133,8 @@ def _block(x: np.ndarray, out: np.ndarray) -> np.ndarray:
     mid = rest // 10 ** 8
     words = np.empty((len(idx), 3), dtype=_U)
     words[:, 0] = (top.astype(_U) + _U(48)) << _U(56)
-    words[:, 1] = _ascii8(mid)
-    words[:, 2] = _ascii8(rest - mid * 10 ** 8)
+    words[:, 1] = ascii8(mid)
+    words[:, 2] = ascii8(rest - mid * 10 ** 8)
     digits = words.view(np.uint8)[:, 7:]
     # laid out a decimal-point place at a time (p: dtoa's decpt, -3 … 16), in that order
     p = (e10 + 1).astype(np.int8)

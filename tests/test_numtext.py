@@ -25,7 +25,7 @@ def test_ascii8_writes_the_eight_digits_of_every_number_below_10_to_the_8():
     ns = np.concatenate([a * 10_000 + b for b in (0, 1, 5_000, 9_999)] +
                         [b * 10_000 + a for b in (0, 1, 5_000, 9_999)] +
                         [a * 10_000 + a, a * 10_000 + (9_999 - a)])
-    got = numtext._ascii8(ns).view(np.uint8).reshape(-1, 8)
+    got = numtext.ascii8(ns).view(np.uint8).reshape(-1, 8)
     want = np.frombuffer(b"".join(b"%08d" % n for n in ns.tolist()), dtype=np.uint8)
     assert (got.ravel() == want).all()
 
