@@ -18,6 +18,10 @@ import time
 
 def main() -> None:
     path, rest = sys.argv[1], sys.argv[2:]
+    # cli.main imports its command-line parser when it parses (argparse, and shutil for its
+    # help formatter): imported here, not timed, as the command's other imports are.
+    import argparse  # noqa: F401
+    import shutil  # noqa: F401
     from pointing.runtime import cli
     import pointing.lang.checker  # noqa: F401  (imported by the command; not timed here)
     import pointing.lang.tools  # noqa: F401  (read_script)
