@@ -2,10 +2,10 @@
 :func:`pointing.lang.al.number_text` write, for whole columns of a big tree.
 
 Each function gives the very text the one-at-a-time function gives, or says it cannot
-decide (None), and then the caller asks that function.  Numbers are written with one
-``'%.*f'`` format for the whole column (``'%.6f'`` rounds exactly as ``round(x, 6)`` does:
+decide (None), and then the caller asks that function.  Numbers are written as ``'%.*f'``
+writes them less their trailing zeros (``'%.6f'`` rounds exactly as ``round(x, 6)`` does:
 both are the correctly rounded decimal, and a decimal of at most 15 significant digits is
-its own shortest repr), trailing zeros cut by a few ``str.replace`` over the column's text.
+its own shortest repr), a column at a time by :func:`pointing.lang.numtext.fixed_rows`.
 
 The rotation of the general case (no entry near 0 or 1: the ZYZ product, the axis-angle
 form far from exact) is worked out with numpy for the whole column.  numpy's ``arctan2``,
@@ -19,29 +19,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import numtext
+
 MAX_DIGITS = 6     # '%.*f' gives at most 15 significant digits for |x| < 10**(15 - digits)
 _MARGIN = 1e-4     # of a tolerance: how clearly a test must pass to be decided here
 _MID = 1e-5        # of a printed unit: how far from a rounding midpoint an angle must be
-
-
-def _fixed(template: str, values, digits: int, ends: str) -> str:
-    """``template % values`` (every number a ``%.{digits}f``), then every number cut to
-    :func:`number_text`'s shortest text: trailing zeros in chunks of 4, 2 and 1 (up to
-    7 ≥ digits; a chunk must be followed by one of ``ends``, the characters that end a
-    number in the template, so the cutting stops at the decimal point), then the bare
-    point.  The template must hold nothing else followed by those characters but numbers."""
-    text = template % values
-    k = 1
-    while k * 2 <= digits:
-        k *= 2
-    while k:
-        zeros = "0" * k
-        for e in ends:
-            text = text.replace(zeros + e, e)
-        k //= 2
-    for e in ends:
-        text = text.replace("." + e, e)
-    return text
 
 
 def _fast_ok(values, digits: int) -> bool:
@@ -60,9 +42,7 @@ def number_texts(values, digits: int) -> list[str] | None:
         return []
     if not _fast_ok(values, digits):
         return None
-    text = _fixed("\n" + f"%.{digits}f\n" * n, tuple(values), digits, "\n")
-    text = text.replace("\n-0\n", "\n0\n").replace("\n-0\n", "\n0\n")   # a run: twice
-    return text.split("\n")[1:-1]
+    return numtext.fixed_rows(np.asarray(values, dtype=float).reshape(n, 1), digits)
 
 
 def vector_texts(p: np.ndarray, unit_word: str, digits: int) -> list[str] | None:
@@ -73,14 +53,8 @@ def vector_texts(p: np.ndarray, unit_word: str, digits: int) -> list[str] | None
         return []
     if not _fast_ok(p, digits):
         return None
-    f = f"%.{digits}f"
-    # every number ends with a comma (the last one too, till the end): one pass a chunk
-    text = _fixed(f"(V{f},{f},{f},\n" * n, tuple(p.ravel().tolist()), digits, ",")
-    # -0 is 0 (a number follows "(V" or ","; the second pass for two in a row)
-    text = text.replace("(V-0,", "(V0,").replace(",-0,", ",0,").replace(",-0,", ",0,")
-    text = text.replace("(V0,0,0,\n", "NILVEC\n")
-    text = text.replace("(V", "VECTOR(").replace(",\n", f")*{unit_word}\n")
-    return text.split("\n")[:-1]
+    return ["NILVEC" if t == "0,0,0" else f"VECTOR({t})*{unit_word}"
+            for t in numtext.fixed_rows(p, digits, ",")]
 
 
 def _rounding_safe(a: np.ndarray, scale: float) -> np.ndarray:
@@ -159,9 +133,8 @@ def general_rot_texts(R: np.ndarray, digits: int) -> list[str | None]:
         return out
     vals = np.empty((len(idx), 3))
     vals[:, 0], vals[:, 1], vals[:, 2] = w_raw[idx], th_raw[idx], ph_raw[idx]
-    f = f"%.{digits}f"
-    text = _fixed(f"ROT(Z,{f}*DEG)*ROT(Y,{f}*DEG)*ROT(Z,{f}*DEG)\n" * len(idx),
-                  tuple(vals.ravel().tolist()), digits, "*")
+    angles = numtext.fixed_rows(vals.reshape(-1, 1), digits)
+    text = ("ROT(Z,%s*DEG)*ROT(Y,%s*DEG)*ROT(Z,%s*DEG)\n" * len(idx)) % tuple(angles)
     for i, t in zip(idx.tolist(), text.split("\n")):   # no angle is 0 or -0 here
         out[i] = t
     return out

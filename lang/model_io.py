@@ -192,51 +192,12 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     return out
 
 
-_FIX_COLS = np.arange(19, dtype=np.int8)
-
-
 def _fixed6_rows(cols: np.ndarray) -> list[str]:
     """``"T a b c d e f"`` for each row of ``cols`` (m × 6): every number as ``%.6f`` writes
     it, less its trailing zeros (and then its point), with ``-0`` as ``0``, which is
-    :func:`_t_text`'s text.  The caller sees to it that every ``|x| < 1e9`` and every
-    ``x * 1e6`` is clear of a rounding midpoint, so that rounding it in floats is exact.
-
-    The characters are made a column at a time, in numpy, a block of rows at a time: each
-    number gets 19 fixed columns (a space, a sign, 10 integer digits, the point and 6
-    decimals; the digits by :func:`pointing.lang.numtext.ascii8`), the ones not written are
-    NUL and deleted at the end."""
-    m = len(cols)
-    buf = np.zeros((m, 6 * 19 + 2), dtype=np.uint8)
-    buf[:, 0] = 84                          # "T"
-    buf[:, -1] = 10                         # "\n": the rows are split on it
-    step = numtext.BLOCK // 6
-    for start in range(0, m, step):
-        stop = min(start + step, m)
-        q = np.rint(cols[start:stop] * 1e6).astype(np.int64).ravel()
-        a = np.abs(q)
-        hi = a // 10 ** 8                   # |q| < 10**15: 16 digits, 10 + 6
-        words = np.empty((len(q), 2), dtype=np.uint64)
-        words[:, 0] = numtext.ascii8(hi)
-        words[:, 1] = numtext.ascii8(a - hi * 10 ** 8)
-        num = np.zeros((len(q), 19), dtype=np.uint8)
-        num[:, 0] = 32
-        num[:, 1] = np.where(q < 0, 45, 0)  # "-", not for a number that rounds to 0
-        digits = words.view(np.uint8)
-        num[:, 2:12] = digits[:, :10]
-        num[:, 12] = 46
-        num[:, 13:19] = digits[:, 10:]
-        ip = a // 1_000_000
-        first = np.full(len(q), 11, dtype=np.int8)   # the integer's first digit: no leading 0
-        for k in range(1, 10):
-            first -= ip >= 10 ** k
-        fp = a - ip * 1_000_000
-        last = np.full(len(q), 18, dtype=np.int8)    # the last decimal: no trailing 0
-        for k in range(1, 6):
-            last -= fp % 10 ** k == 0
-        last = np.where(fp == 0, 11, last)           # no decimals: no point either
-        num *= (_FIX_COLS >= first[:, None]) & (_FIX_COLS <= last[:, None]) | (_FIX_COLS < 2)
-        buf[start:stop, 1:-1] = num.reshape(stop - start, 6 * 19)
-    return buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")[:-1]
+    :func:`_t_text`'s text for numbers 0 or of magnitude in [1e-4, 1e9)
+    (:func:`pointing.lang.numtext.fixed_rows`, a column at a time)."""
+    return ["T " + t for t in numtext.fixed_rows(cols, 6, " ")]
 
 
 _ZEROS = re.compile(r"\.?0+(?= |$)")

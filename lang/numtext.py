@@ -203,3 +203,93 @@ def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
 def reprs(x) -> list[str]:
     """``repr(float(v))`` of each number of the 1-D array ``x``."""
     return rows_text(np.asarray(x, dtype=np.float64).reshape(-1, 1), "")
+
+
+# -- fixed decimals: '%.Nf' less its trailing zeros ----------------------------------------
+FIXED_DIGITS = range(1, 7)       # the decimals fixed_rows writes; fewer than 10**(15 - N)
+
+
+def fixed_text(x: float, digits: int) -> str:
+    """``'%.{digits}f' % x`` less its trailing zeros (and then its point), ``-0`` as ``0``:
+    ``5.1``, ``0``, ``-90``, ``0.000002``."""
+    text = "%.*f" % (digits, x)
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+def fixed_rows(M: np.ndarray, digits: int, sep: str = " ") -> list[str]:
+    """For each row of the float table ``M`` (n × k): ``sep.join(fixed_text(x, digits) for
+    x in row)``, for ``digits`` in :data:`FIXED_DIGITS`.
+
+    A column at a time where that is exact: ``|x| < 10**(15 - digits)`` (so that
+    ``x · 10**digits`` and its integer are exact enough in doubles) and ``x · 10**digits``
+    farther than twice its spacing from a rounding midpoint (so that rounding it in floats
+    rounds as ``%f`` rounds the exact value); the digits by :func:`ascii8`, in fixed columns
+    (a separator, a sign, 16 - digits integer places, the point, the decimals), the ones not
+    written NUL and deleted.  A row with any other number is written by :func:`fixed_text`."""
+    if digits not in FIXED_DIGITS:
+        raise ValueError(f"fixed_rows writes {FIXED_DIGITS.start} to {FIXED_DIGITS.stop - 1} "
+                         f"decimals, not {digits}")
+    M = np.ascontiguousarray(M, dtype=np.float64)
+    if M.ndim != 2:
+        raise ValueError(f"fixed_rows takes a table (n × k), not {M.ndim} dimensions")
+    n, k = M.shape
+    if k == 0:
+        return [""] * n
+    gap = sep.encode("ascii")
+    if b"\0" in gap or b"\n" in gap:
+        raise ValueError("the separator may hold neither a NUL nor a newline")
+    g = len(gap)
+    ip_cols = 16 - digits
+    w = g + 1 + ip_cols + 1 + digits          # a separator, the sign, the digits and the point
+    cols = np.arange(w, dtype=np.int8)
+    units = g + ip_cols                       # the column of the integer part's last digit
+    point = units + 1
+    scale = 10.0 ** digits
+    unit = 10 ** digits
+    buf = np.zeros((n, k * w + 1), dtype=np.uint8)
+    buf[:, -1] = 10                           # each row ends with a newline, split on below
+    slow = []
+    step = max(1, BLOCK // k)
+    for start in range(0, n, step):
+        stop = min(start + step, n)
+        x = M[start:stop].ravel()
+        t = x * scale
+        with np.errstate(invalid="ignore"):
+            a_t = np.abs(t)
+            ok = (a_t < 1e15) & (np.abs(a_t - np.floor(a_t) - 0.5) > 2 * np.spacing(a_t))
+        ok_rows = ok.reshape(-1, k).all(axis=1)
+        slow.append(np.flatnonzero(~ok_rows) + start)
+        q = np.rint(np.where(ok, t, 0.0)).astype(np.int64)
+        a = np.abs(q)
+        hi = a // 10 ** 8                     # |q| < 10**15: 16 digits
+        words = np.empty((len(q), 2), dtype=np.uint64)
+        words[:, 0] = ascii8(hi)
+        words[:, 1] = ascii8(a - hi * 10 ** 8)
+        digs = words.view(np.uint8)
+        num = np.zeros((len(q), w), dtype=np.uint8)
+        if g:
+            num[:, :g] = np.frombuffer(gap, dtype=np.uint8)
+        num[:, g] = np.where(q < 0, 45, 0)    # "-", not for a number that rounds to 0
+        num[:, g + 1:point] = digs[:, :ip_cols]
+        num[:, point] = 46
+        num[:, point + 1:] = digs[:, ip_cols:]
+        ip = a // unit
+        first = np.full(len(q), units, dtype=np.int8)   # the integer's first digit
+        for j in range(1, ip_cols):
+            first -= ip >= 10 ** j
+        fp = a - ip * unit
+        last = np.full(len(q), w - 1, dtype=np.int8)    # the last decimal: no trailing 0
+        for j in range(1, digits):
+            last -= fp % 10 ** j == 0
+        last = np.where(fp == 0, units, last)            # no decimals: no point either
+        num *= (cols >= first[:, None]) & (cols <= last[:, None]) | (cols <= g)
+        rows = num.reshape(stop - start, k, w)
+        rows[:, 0, :g] = 0                    # no separator before a row's first number
+        buf[start:stop, :-1] = rows.reshape(stop - start, k * w)
+    texts = buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")
+    texts.pop()
+    for i in (np.concatenate(slow).tolist() if slow else []):
+        texts[i] = sep.join(fixed_text(v, digits) for v in M[i].tolist())
+    return texts

@@ -98,3 +98,50 @@ def test_rows_text_across_blocks():
     n = numtext.BLOCK // 3 + 5
     M = np.random.default_rng(15).uniform(-1, 1, (n, 3))
     assert numtext.rows_text(M) == [", ".join(map(repr, row)) for row in M.tolist()]
+
+
+def _fixed_ref(M, digits, sep):
+    return [sep.join(numtext.fixed_text(v, digits) for v in row) for row in M.tolist()]
+
+
+def test_fixed_text_is_percent_f_less_its_trailing_zeros():
+    assert [numtext.fixed_text(x, 6) for x in (5.1, 0.0, -0.0, -90.0, 2e-6, -1e-7, 100.0, 1e9)] \
+        == ["5.1", "0", "0", "-90", "0.000002", "0", "100", "1000000000"]
+    assert numtext.fixed_text(float("nan"), 3) == "nan"
+    assert numtext.fixed_text(0.125, 2) == "0.12"      # %f rounds the exact value, half even
+
+
+def test_fixed_rows_is_fixed_text_for_every_kind_of_number():
+    g = np.random.default_rng(16)
+    M = np.column_stack([g.uniform(-180, 180, (30_000, 3)), g.uniform(-50, 50, (30_000, 3))])
+    M[:50, 3] = 0.0
+    M[50:100, 4] = -0.0
+    M[100:200, 5] = np.round(M[100:200, 5])
+    M[200:300, 0] = np.round(M[200:300, 0], 2)
+    M[300:400, 3] = g.uniform(-1e6, 1e6, 100)
+    M[400:500, 1] = np.round(g.uniform(-1e8, 1e8, 100), 3)
+    M[500:600, 0] = g.uniform(-1e12, 1e12, 100)           # beyond the fast range
+    M[600:700, 2] = g.integers(-10 ** 6, 10 ** 6, 100) / 8.0   # exact midpoints at 1, 2 decimals
+    M[700, 1], M[701, 2], M[702, 3] = float("nan"), float("inf"), 1e-7
+    M[703, 0], M[704, 0], M[705, 0] = 5e-7, 2.5e-6, -5e-7
+    for digits in numtext.FIXED_DIGITS:
+        for sep in (" ", ",", "", "*DEG)*ROT(Y,"):
+            assert numtext.fixed_rows(M, digits, sep) == _fixed_ref(M, digits, sep)
+    assert numtext.fixed_rows(np.zeros((0, 3)), 6) == []
+    assert numtext.fixed_rows(np.zeros((2, 0)), 6) == ["", ""]
+    for bad in (0, 7):
+        try:
+            numtext.fixed_rows(M, bad)
+        except ValueError:
+            pass
+        else:
+            raise AssertionError(f"{bad} decimals accepted")
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(min_value=-1e10, max_value=1e10) | st.sampled_from([math.nan, math.inf])
+                | st.integers(-10 ** 6, 10 ** 6).map(lambda i: i / 1024), min_size=1, max_size=30),
+       st.sampled_from(list(numtext.FIXED_DIGITS)))
+def test_fixed_rows_hypothesis(xs, digits):
+    M = np.array(xs, dtype=float).reshape(-1, 1)
+    assert numtext.fixed_rows(M, digits) == _fixed_ref(M, digits, "")
