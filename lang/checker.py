@@ -26,10 +26,10 @@ the script.
 """
 from __future__ import annotations
 
+import os
 from collections import deque
 from collections.abc import Sequence
 from itertools import islice
-from pathlib import Path
 
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
@@ -621,7 +621,7 @@ def check_text(text: str, name: str = "<input>", *, base_dir: Path | None = None
     from .recover import parse_all
     recovered = parse_all(text, name)
     if base_dir is None and name and not (name.startswith("<") or name == "-"):
-        base_dir = Path(name).parent
+        base_dir = os.path.dirname(name) or "."
     return list(recovered.errors) + check_program(
         recovered.program, base_dir=base_dir, search_path=search_path, table=table,
         interactive=interactive)

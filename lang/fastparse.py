@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import re
 from . import ast as A
-from .fileio import package_folder
+from .fileio import package_text
 from .errors import Pos, Source
 from .record import fields
 
@@ -51,7 +51,7 @@ _grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
 def _read_grammar() -> tuple:
     global _grammar
     if _grammar is None:
-        text = (package_folder("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+        text = package_text("pointing.grammar", "ptr.lark")
         lines = tuple(ln.strip() for ln in text.splitlines()
                       if re.match(r"(_?[A-Z]+(\.\d+)?: /|%ignore)", ln.strip()))
         keywords = frozenset(m.lower() for m in re.findall(r'"([A-Za-z]+)"i', text))

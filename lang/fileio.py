@@ -28,7 +28,6 @@ from __future__ import annotations
 import errno
 import os
 import stat
-from pathlib import Path
 
 __all__ = ["FileProblem", "LIMITS", "iter_bytes", "read_bytes", "read_text", "write_atomic",
            "check_name", "TMP_MARK", "package_folder", "BOM", "NotUTF8", "decode_utf8"]
@@ -191,6 +190,7 @@ def read_text(path, kind: str = "script", errors: str = "strict") -> str:
 # -- writing ---------------------------------------------------------------------
 def _resolve(target: Path) -> Path:
     """The file a write to ``target`` must replace: symlinks followed to the end."""
+    from pathlib import Path   # only when needed: ptr check starts without it
     seen = 0
     p = target
     while True:
@@ -245,6 +245,7 @@ def _clean_stale(folder: Path, name: str) -> None:
 def write_atomic(path, text: str | bytes) -> list[str]:
     """Write ``text`` so that the file at ``path`` holds either its old content or all of
     the new.  Returns notes for the person (e.g. hard links split); raises FileProblem."""
+    from pathlib import Path   # only when needed: ptr check starts without it
     if check_name(path) is not None:
         raise FileProblem(path, "a file name cannot hold a NUL character", "write")
     data = text.encode("utf-8", "surrogateescape") if isinstance(text, str) else text
@@ -312,11 +313,24 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     return notes
 
 
+def package_text(package: str, name: str) -> str:
+    """The text (UTF-8) of the data file ``name`` of an installed package: read straight from
+    the package's folder when it is one on disk (no pathlib: the fast parser reads its
+    grammar this way when ``ptr check`` starts), else through :func:`package_folder`."""
+    import importlib
+    f = getattr(importlib.import_module(package), "__file__", None)
+    if f and os.path.isdir(os.path.dirname(f)):
+        with open(os.path.join(os.path.dirname(f), name), encoding="utf-8") as fh:
+            return fh.read()
+    return (package_folder(package) / name).read_text(encoding="utf-8")
+
+
 def package_folder(package: str):
     """The folder of an installed package's data files, as ``importlib.resources.files``
     gives it: a :class:`~pathlib.Path` when the package is a folder on disk (found from the
     module itself, without importing ``importlib.resources``, which costs milliseconds at
     start-up), else what ``importlib.resources.files`` returns."""
+    from pathlib import Path   # only when needed: ptr check starts without it
     import importlib
     mod = importlib.import_module(package)
     f = getattr(mod, "__file__", None)

@@ -35,7 +35,6 @@ import os
 import re
 from collections.abc import Callable, Sequence
 from functools import lru_cache
-from pathlib import Path
 
 from . import ast as A
 from . import fileio
@@ -376,7 +375,10 @@ class Expander:
     def __init__(self, table: MacroTable, search_path: Sequence[Path] = (),
                  warn: Callable[[PtrError], None] | None = None):
         self.table = table
-        self.search_path = [Path(p) for p in search_path]
+        self.search_path = []
+        if search_path:
+            from pathlib import Path   # only when needed: ptr check starts without it
+            self.search_path = [Path(p) for p in search_path]
         self.warn = warn or (lambda e: None)
         self._loaded: set[str] = set()
         self._pending: list[PtrError] | None = None
@@ -422,6 +424,7 @@ class Expander:
 
     def _candidates(self, rel: str, base_dir: Path | None):
         """(places searched, [(key, display name, reader)])"""
+        from pathlib import Path   # only when needed: ptr check starts without it
         p = Path(os.path.expanduser(rel))
         places, found = [], []
         if p.is_absolute():
@@ -446,6 +449,7 @@ class Expander:
         return places, found
 
     def _use(self, use: A.Use, base_dir: Path | None, chain: tuple) -> None:
+        from pathlib import Path   # only when needed: ptr check starts without it
         places, found = self._candidates(use.path, base_dir)
         if not found:
             raise PtrNameError(f"cannot find the library {use.path}", use.pos, via=use.via,

@@ -15,7 +15,7 @@ from functools import lru_cache
 from . import ast as A
 from .errors import Pos, PtrError, PtrSyntaxError, Source, clip
 from .fastparse import parse_fast
-from .fileio import package_folder
+from .fileio import package_text
 
 # Command words: they cannot name a part or a macro.
 RESERVED = frozenset("""
@@ -67,7 +67,7 @@ def _import_lark() -> None:
 @lru_cache(maxsize=1)
 def _parser():
     _import_lark()
-    text = (package_folder("pointing.grammar") / "ptr.lark").read_text(encoding="utf-8")
+    text = package_text("pointing.grammar", "ptr.lark")
     return Lark(text, parser="lalr", lexer="contextual", transformer=_BUILD,
                 maybe_placeholders=False, cache=True,
                 lexer_callbacks={"COMMENT": _comments.append})

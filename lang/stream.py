@@ -34,10 +34,10 @@ closed makes the rest of the text one comment, which is held), not by the number
 """
 from __future__ import annotations
 
+import os
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
 from functools import lru_cache
-from pathlib import Path
 
 TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
 if TYPE_CHECKING:
@@ -366,7 +366,7 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     returns (errors, warnings).  Nothing is written until the last piece has been read, so
     a piece that cannot be read (its iterator raises) leaves ``out`` untouched."""
     if base_dir is None and name and not (name.startswith("<") or name == "-"):
-        base_dir = Path(name).parent
+        base_dir = os.path.dirname(name) or "."   # (no pathlib: a check starts faster)
     checker = _Checker(interactive)
 
     def render_waiting(items):

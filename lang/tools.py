@@ -30,9 +30,9 @@ allowed).  Bad input never ends in a Python traceback.
 """
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
 TYPE_CHECKING = False   # typing costs milliseconds to import at start-up
 if TYPE_CHECKING:
@@ -189,7 +189,7 @@ def cmd_check(paths: Sequence[str], *, stdout: TextIO, stderr: TextIO, stdin=Non
     from .stream import check_stream  # here, so that ptr fmt need not load it (nor numpy)
     errors = warnings = files = unreadable = 0
     for path in paths:
-        base = Path(path).parent if path != "-" else None
+        base = (os.path.dirname(path) or ".") if path != "-" else None
         try:
             name, pieces = stream_script(path, stdin)
             e, w = check_stream(pieces, name, out=stdout, base_dir=base, search_path=search_path)

@@ -14,7 +14,6 @@ Drake is imported only by the commands that need the arm (run, repl).
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 VERSION = "0.1.0"
 
@@ -269,6 +268,7 @@ def _read_model(who: str, model: str, units: str | None = None):
     ``ptr al`` and ``ptr export``. ``units`` converts a saved model (an AL file is read in
     those units; inches when None). A file that cannot be read raises ``_Refused`` with exit
     status 2, a malformed one with 1; a PtrError in an AL file is left to the caller."""
+    from pathlib import Path   # only when needed: ptr check starts without it
     from pointing.lang import fileio, model_io
     path = Path(model)
     if path.suffix.lower() == ".al":
@@ -391,6 +391,7 @@ def drive_live(session, url: str | None, *, allow_motion: bool) -> None:
 
 
 def _cmd_run(args) -> int:
+    from pathlib import Path   # only when needed: ptr check starts without it
     from pointing.lang.errors import PtrError
     from pointing.lang.tools import Unreadable, read_script
     try:

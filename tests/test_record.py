@@ -333,7 +333,7 @@ def test_recovered_as_its_dataclass():
 
 # -- what ptr check and ptr fmt import -------------------------------------------------
 HEAVY = ("dataclasses", "inspect", "typing", "argparse", "tempfile", "importlib.resources",
-         "lark", "shutil")
+         "lark", "shutil", "pathlib")     # (an editable install's finder imports pathlib first)
 
 
 @pytest.mark.parametrize("command", ["check", "fmt"])
