@@ -13,9 +13,17 @@ Drake is imported only by the commands that need the arm (run, repl).
 """
 from __future__ import annotations
 
+import os
 import sys
 
 VERSION = "0.1.0"
+
+# numpy's OpenBLAS starts a worker thread for every other core when numpy is imported, and
+# each spins, using a core, for a while before it sleeps (measured: a 1,000-statement
+# ``ptr run`` took 0.046 s of CPU time in 0.031 s of wall time; 0.030 in 0.030 with one
+# thread).  Our matrices are 3×3 and 4×4, which OpenBLAS works on one thread anyway: one
+# thread, unless the person running ptr says otherwise.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 COMMANDS = ("run", "check", "fmt", "al", "lsp", "doc", "export", "repl")

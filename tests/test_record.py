@@ -352,3 +352,4 @@ def test_check_and_fmt_of_a_line_import_nothing_heavy(command, tmp_path):
     loaded = set(loaded.split())
     assert "pointing.lang.ast" in loaded
     assert not loaded & set(HEAVY), sorted(loaded & set(HEAVY))
+
