@@ -313,28 +313,33 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     return notes
 
 
+def _package_dir(package: str) -> str | None:
+    """The folder of an installed package when it is one on disk (found from the module
+    itself, without importing ``importlib.resources``, which costs milliseconds at start-up),
+    else None."""
+    import importlib
+    f = getattr(importlib.import_module(package), "__file__", None)
+    return os.path.dirname(f) if f and os.path.isdir(os.path.dirname(f)) else None
+
+
 def package_text(package: str, name: str) -> str:
     """The text (UTF-8) of the data file ``name`` of an installed package: read straight from
     the package's folder when it is one on disk (no pathlib: the fast parser reads its
     grammar this way when ``ptr check`` starts), else through :func:`package_folder`."""
-    import importlib
-    f = getattr(importlib.import_module(package), "__file__", None)
-    if f and os.path.isdir(os.path.dirname(f)):
-        with open(os.path.join(os.path.dirname(f), name), encoding="utf-8") as fh:
+    folder = _package_dir(package)
+    if folder is not None:
+        with open(os.path.join(folder, name), encoding="utf-8") as fh:
             return fh.read()
     return (package_folder(package) / name).read_text(encoding="utf-8")
 
 
 def package_folder(package: str):
     """The folder of an installed package's data files, as ``importlib.resources.files``
-    gives it: a :class:`~pathlib.Path` when the package is a folder on disk (found from the
-    module itself, without importing ``importlib.resources``, which costs milliseconds at
-    start-up), else what ``importlib.resources.files`` returns."""
-    from pathlib import Path   # only when needed: ptr check starts without it
-    import importlib
-    mod = importlib.import_module(package)
-    f = getattr(mod, "__file__", None)
-    if f and os.path.isdir(os.path.dirname(f)):
-        return Path(os.path.dirname(f))
+    gives it: a :class:`~pathlib.Path` when the package is a folder on disk
+    (:func:`_package_dir`), else what ``importlib.resources.files`` returns."""
+    folder = _package_dir(package)
+    if folder is not None:
+        from pathlib import Path   # only when needed: ptr check starts without it
+        return Path(folder)
     from importlib import resources
     return resources.files(package)
