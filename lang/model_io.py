@@ -158,8 +158,8 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     """The "t" field of every node: :func:`_t_text` of its angles and p, the whole column
     in one format where numpy's angles are clearly those ``angles_of`` gives to the printed
     digits (at least 1e-5 of a printed unit from a rounding midpoint, every test of
-    :func:`_t_text` passed by a margin) and every number is one :func:`_fixed6_rows` writes
-    exactly; the rest one at a time."""
+    :func:`_t_text` passed by a margin), its numbers by :func:`pointing.lang.numtext.fixed_rows`
+    (which sees to their rounding itself); the rest one at a time."""
     n = len(Rs)
     r = Rs.T
     with np.errstate(all="ignore"):
@@ -176,11 +176,10 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
         ok &= (th6 != 0.0) & (th6 != 180.0)
         for j in range(3):
             x = np.abs(ps[:, j])
-            t = x * 1e6        # exact to half its spacing: clear of a midpoint by 4 of them
-            ok &= (x == 0.0) | ((x >= 1e-4) & (x < 1e9) &
-                                (np.abs(t - np.floor(t) - 0.5) > np.maximum(1e-5, 4 * np.spacing(t))))
+            ok &= (x == 0.0) | ((x >= 1e-4) & (x < 1e9))
     idx = np.flatnonzero(ok)
-    texts = _fixed6_rows(np.column_stack([w[idx], th[idx], ph[idx], ps[idx]]))
+    texts = ["T " + t for t in numtext.fixed_rows(
+        np.column_stack([w[idx], th[idx], ph[idx], ps[idx]]), 6, " ")]
     if len(idx) == n:
         return texts
     out: list[str] = [""] * n
@@ -192,21 +191,10 @@ def _t_texts(Rs: np.ndarray, ps: np.ndarray) -> list[str]:
     return out
 
 
-def _fixed6_rows(cols: np.ndarray) -> list[str]:
-    """``"T a b c d e f"`` for each row of ``cols`` (m × 6): every number as ``%.6f`` writes
-    it, less its trailing zeros (and then its point), with ``-0`` as ``0``, which is
-    :func:`_t_text`'s text for numbers 0 or of magnitude in [1e-4, 1e9)
-    (:func:`pointing.lang.numtext.fixed_rows`, a column at a time)."""
-    return ["T " + t for t in numtext.fixed_rows(cols, 6, " ")]
-
-
-_ZEROS = re.compile(r"\.?0+(?= |$)")
-_MINUS_ZERO = re.compile(r"(?<= )-0(?= |$)")
-
-
 def _t_text(angles, p) -> str:
-    """``typeout_rounded(angles, p, 6)`` (the "t" field), in one format call where that is the
-    same text: every number 0 or of magnitude in [1e-4, 1e9), no angle that rounds to -180
+    """``typeout_rounded(angles, p, 6)`` (the "t" field), each number by
+    :func:`pointing.lang.numtext.fixed_text` where that is the same text: every number 0 or
+    of magnitude in [1e-4, 1e9), no angle that rounds to -180
     (the angles are as :func:`angles_of` gives them, in (-180, 180])."""
     nums = (*angles, *p)
     for x in nums:
@@ -215,8 +203,7 @@ def _t_text(angles, p) -> str:
     if angles[0] <= -179.9999995 or angles[2] <= -179.9999995 or \
             round(angles[1], 6) in (0.0, 180.0):   # θ rounds to 0 or 180: w folds into φ
         return typeout_rounded(angles, p, 6)
-    text = _ZEROS.sub("", "T %.6f %.6f %.6f %.6f %.6f %.6f" % nums)
-    return _MINUS_ZERO.sub("0", text) if " -0" in text else text
+    return "T " + " ".join([numtext.fixed_text(x, 6) for x in nums])
 
 
 def _dumps_json(world: World, root: Node, units: str) -> tuple[str, list[str]]:
