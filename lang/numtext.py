@@ -166,19 +166,36 @@ def _block(x: np.ndarray, out: np.ndarray) -> np.ndarray:
     return np.concatenate([np.flatnonzero(~fast & (a != 0.0)), idx[bad]])
 
 
+def _table(M, sep: str, who: str) -> tuple[np.ndarray, bytes]:
+    """``M`` as a C-ordered float64 table and ``sep`` as bytes, or ValueError."""
+    M = np.ascontiguousarray(M, dtype=np.float64)
+    if M.ndim != 2:
+        raise ValueError(f"{who} takes a table (n × k), not {M.ndim} dimensions")
+    gap = sep.encode("ascii")
+    if b"\0" in gap or b"\n" in gap:
+        raise ValueError("the separator may hold neither a NUL nor a newline")
+    return M, gap
+
+
+def _rows(buf: np.ndarray, M: np.ndarray, slow: list, row_text) -> list[str]:
+    """The rows of ``buf`` (each ends with a newline; NUL where nothing is written) as text,
+    the rows numbered in ``slow`` (arrays of row indices) written by ``row_text(row)``."""
+    texts = buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")
+    texts.pop()
+    if slow:
+        for i in np.unique(np.concatenate(slow)).tolist():
+            texts[i] = row_text(M[i].tolist())
+    return texts
+
+
 def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
     """For each row of the float table ``M`` (n × k): ``sep.join(map(repr, row))``.  A NaN
     or an infinity is written as ``repr`` writes it.  ``sep`` is ASCII, with neither a NUL
     nor a newline (the text is cut on those)."""
-    M = np.ascontiguousarray(M, dtype=np.float64)
-    if M.ndim != 2:
-        raise ValueError(f"rows_text takes a table (n × k), not {M.ndim} dimensions")
+    M, gap = _table(M, sep, "rows_text")
     n, k = M.shape
     if k == 0:
         return [""] * n
-    gap = sep.encode("ascii")
-    if b"\0" in gap or b"\n" in gap:
-        raise ValueError("the separator may hold neither a NUL nor a newline")
     width = NUM + max(len(gap), 1)          # the last number of a row ends with a newline
     buf = np.zeros((n, k, width), dtype=np.uint8)
     if gap:
@@ -190,14 +207,9 @@ def rows_text(M: np.ndarray, sep: str = ", ") -> list[str]:
     for start in range(0, n * k, BLOCK):
         stop = min(start + BLOCK, n * k)
         part = np.zeros((stop - start, NUM), dtype=np.uint8)
-        slow.append(_block(flat[start:stop], part) + start)
+        slow.append((_block(flat[start:stop], part) + start) // k)
         nums[start:stop, :NUM] = part
-    texts = buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")
-    texts.pop()
-    if slow:
-        for i in np.unique(np.concatenate(slow) // k).tolist():
-            texts[i] = sep.join(map(repr, M[i].tolist()))
-    return texts
+    return _rows(buf, M, slow, lambda row: sep.join(map(repr, row)))
 
 
 def reprs(x) -> list[str]:
@@ -231,15 +243,10 @@ def fixed_rows(M: np.ndarray, digits: int, sep: str = " ") -> list[str]:
     if digits not in FIXED_DIGITS:
         raise ValueError(f"fixed_rows writes {FIXED_DIGITS.start} to {FIXED_DIGITS.stop - 1} "
                          f"decimals, not {digits}")
-    M = np.ascontiguousarray(M, dtype=np.float64)
-    if M.ndim != 2:
-        raise ValueError(f"fixed_rows takes a table (n × k), not {M.ndim} dimensions")
+    M, gap = _table(M, sep, "fixed_rows")
     n, k = M.shape
     if k == 0:
         return [""] * n
-    gap = sep.encode("ascii")
-    if b"\0" in gap or b"\n" in gap:
-        raise ValueError("the separator may hold neither a NUL nor a newline")
     g = len(gap)
     ip_cols = 16 - digits
     w = g + 1 + ip_cols + 1 + digits          # a separator, the sign, the digits and the point
@@ -288,8 +295,4 @@ def fixed_rows(M: np.ndarray, digits: int, sep: str = " ") -> list[str]:
         rows = num.reshape(stop - start, k, w)
         rows[:, 0, :g] = 0                    # no separator before a row's first number
         buf[start:stop, :-1] = rows.reshape(stop - start, k * w)
-    texts = buf.tobytes().translate(None, b"\0").decode("ascii").split("\n")
-    texts.pop()
-    for i in (np.concatenate(slow).tolist() if slow else []):
-        texts[i] = sep.join(fixed_text(v, digits) for v in M[i].tolist())
-    return texts
+    return _rows(buf, M, slow, lambda row: sep.join([fixed_text(v, digits) for v in row]))
