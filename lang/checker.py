@@ -26,13 +26,13 @@ the script.
 """
 from __future__ import annotations
 
-import os
 from collections import deque
 from collections.abc import Sequence
 from itertools import islice
 
 from . import ast as A
 from .errors import PtrError, PtrNameError, PtrRuntimeError, PtrTypeError
+from .fileio import script_folder
 from .macros import Expander, MacroTable, builtin_table
 from .parser import unknown_format
 from .registers import START, resolve
@@ -620,8 +620,8 @@ def check_text(text: str, name: str = "<input>", *, base_dir: Path | None = None
     statements that parsed."""
     from .recover import parse_all
     recovered = parse_all(text, name)
-    if base_dir is None and name and not (name.startswith("<") or name == "-"):
-        base_dir = os.path.dirname(name) or "."
+    if base_dir is None:
+        base_dir = script_folder(name)
     return list(recovered.errors) + check_program(
         recovered.program, base_dir=base_dir, search_path=search_path, table=table,
         interactive=interactive)

@@ -313,6 +313,14 @@ def write_atomic(path, text: str | bytes) -> list[str]:
     return notes
 
 
+def script_folder(name: str) -> str | None:
+    """Where a script's ``use`` is searched first: the folder of the file ``name``, or None
+    for standard input or a text that is no file (``<input>``, ``-``)."""
+    if not name or name.startswith("<") or name == "-":
+        return None
+    return os.path.dirname(name) or "."
+
+
 def _package_dir(package: str) -> str | None:
     """The folder of an installed package when it is one on disk (found from the module
     itself, without importing ``importlib.resources``, which costs milliseconds at start-up),

@@ -37,6 +37,7 @@ from . import ast as A
 from .checker import check_program
 from .complete import HAND_ACTIONS, Completion, Place, candidates, matching, place  # noqa: F401
 from .errors import PtrError
+from .fileio import script_folder
 from .lexer import Tok, tokenize
 from .macros import builtin_table, find_library, library_folder
 from .recover import IncrementalParser, LineIndex, Recovered, Span, parse_all, statements
@@ -130,7 +131,7 @@ class Analysis:
     """Everything :func:`analyse` found out about one document."""
     name: str
     text: str
-    base_dir: Path | None
+    base_dir: str | Path | None
     doc: _File
     problems: list                       # PtrError: syntax errors, then the check's
     libraries: dict                      # file name → _File, every library used (transitively)
@@ -197,8 +198,8 @@ def analyse(text: str, name: str = "<input>", *, base_dir: Path | None = None,
     libraries: ``use`` is searched next to it unless ``base_dir`` is given).
     ``parser``, the document's :class:`~pointing.lang.recover.IncrementalParser`,
     reuses what an earlier version of the text parsed to."""
-    if base_dir is None and name and not (name.startswith("<") or name == "-"):
-        base_dir = Path(name).parent
+    if base_dir is None:
+        base_dir = script_folder(name)
     doc = _file(name, text, parser=parser)
     problems = list(doc.recovered.errors)
     if check:

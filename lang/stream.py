@@ -34,7 +34,6 @@ closed makes the rest of the text one comment, which is held), not by the number
 """
 from __future__ import annotations
 
-import os
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
 from functools import lru_cache
@@ -46,6 +45,7 @@ if TYPE_CHECKING:
 from . import ast as A
 from .checker import EXPANDS, _Checker, check_expanded
 from .errors import Pos, PtrError, Source
+from .fileio import script_folder
 from .macros import Expander, MacroTable, builtin_table
 from .recover import MAX_ERRORS, _move, parse_all, statements
 
@@ -365,8 +365,8 @@ def check_stream(pieces: Iterable[str], name: str = "<input>", *, out: TextIO,
     the whole of it, and write every problem rendered (one ``print`` each) to ``out``;
     returns (errors, warnings).  Nothing is written until the last piece has been read, so
     a piece that cannot be read (its iterator raises) leaves ``out`` untouched."""
-    if base_dir is None and name and not (name.startswith("<") or name == "-"):
-        base_dir = os.path.dirname(name) or "."   # (no pathlib: a check starts faster)
+    if base_dir is None:
+        base_dir = script_folder(name)
     checker = _Checker(interactive)
 
     def render_waiting(items):

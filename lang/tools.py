@@ -30,7 +30,6 @@ allowed).  Bad input never ends in a Python traceback.
 """
 from __future__ import annotations
 
-import os
 import sys
 from collections.abc import Sequence
 
@@ -189,10 +188,9 @@ def cmd_check(paths: Sequence[str], *, stdout: TextIO, stderr: TextIO, stdin=Non
     from .stream import check_stream  # here, so that ptr fmt need not load it (nor numpy)
     errors = warnings = files = unreadable = 0
     for path in paths:
-        base = (os.path.dirname(path) or ".") if path != "-" else None
         try:
             name, pieces = stream_script(path, stdin)
-            e, w = check_stream(pieces, name, out=stdout, base_dir=base, search_path=search_path)
+            e, w = check_stream(pieces, name, out=stdout, search_path=search_path)
         except Unreadable as e:
             print(f"ptr check: {e}", file=stderr)
             unreadable += 1
