@@ -55,9 +55,9 @@ def _two_product(a, b):
 
 
 def _rounded(D, r, h, q):
-    """``X = D + r`` rounded to a multiple of ``q`` (a power of ten, or an array of them:
-    ``10**(17 - d)`` keeps ``d`` of its 17 digits), and whether that reads back as x for
-    sure, and whether it is undecided (then ``repr`` decides)."""
+    """``X = D + r`` rounded to a multiple of the power of ten ``q`` (10: 16 of its 17
+    digits, 100: 15 or fewer), and whether that reads back as x for sure, and whether it is
+    undecided (then ``repr`` decides)."""
     t = D // q
     rem = D - t * q
     half = q // 2
