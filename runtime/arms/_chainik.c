@@ -470,6 +470,267 @@ static PyObject *py_fr3_nearest(PyObject *mod, PyObject *args) {
     return sol;
 }
 
+/* --- The touch's first optimisation, exactly (runtime/arms/touch_any.py) -----------------
+ * DrakeIK.solve_touch's first SNOPT program, cost for cost: Drake's PositionCost
+ * |t(q) − P|² (the point `off` of the flange at P), AngleBetweenVectorsCost 1 − (R(q)u)·d,
+ * and the QuadraticErrorCost Σ k_j (q_j − s_j)² pulling to the seed s, inside the joint
+ * limits.  Its local minimum is found by a projected Newton iteration on the exact Hessian
+ * (the chain's second derivatives), so that the touch's next steps start where SNOPT's first
+ * program ends (to its tolerance). */
+typedef struct { double P[3], d[3], off[3], u[3], k[MAXJ], s[MAXJ]; } TouchCost;
+
+static void cross3(const double *a, const double *b, double *c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The tip t and pointer a at q, and their first (and with H, second) derivatives; returns
+ * the cost; g (n) and H (n x n) if non-NULL.  task: the cost without the pull. */
+static double touch_eval(const Chain *c, const TouchCost *tc, const double *q, double *g,
+                         double (*H)[MAXJ], double *task) {
+    int n = c->n;
+    double R[9], p[3], z[MAXJ][3], o[MAXJ][3], r[3], t[3], a[3], e[3];
+    fk(c, q, R, p, z, o);
+    mul3(R, tc->off, r);
+    mul3(R, tc->u, a);
+    for (int i = 0; i < 3; i++) { t[i] = p[i] + r[i]; e[i] = t[i] - tc->P[i]; }
+    double f = e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+               + (1.0 - (a[0] * tc->d[0] + a[1] * tc->d[1] + a[2] * tc->d[2]));
+    if (task) *task = f;
+    for (int j = 0; j < n; j++) f += tc->k[j] * (q[j] - tc->s[j]) * (q[j] - tc->s[j]);
+    if (!g) return f;
+    double Jt[MAXJ][3], Ja[MAXJ][3], lt[MAXJ][3];   /* lt: t − o_j */
+    for (int j = 0; j < n; j++) {
+        for (int i = 0; i < 3; i++) lt[j][i] = t[i] - o[j][i];
+        if (c->prismatic[j]) {
+            memcpy(Jt[j], z[j], sizeof Jt[j]);
+            Ja[j][0] = Ja[j][1] = Ja[j][2] = 0.0;
+        } else {
+            cross3(z[j], lt[j], Jt[j]);
+            cross3(z[j], a, Ja[j]);
+        }
+        g[j] = 2.0 * (e[0] * Jt[j][0] + e[1] * Jt[j][1] + e[2] * Jt[j][2])
+               - (tc->d[0] * Ja[j][0] + tc->d[1] * Ja[j][1] + tc->d[2] * Ja[j][2])
+               + 2.0 * tc->k[j] * (q[j] - tc->s[j]);
+    }
+    if (!H) return f;
+    for (int i = 0; i < n; i++)
+        for (int j = i; j < n; j++) {
+            double h = 2.0 * (Jt[i][0] * Jt[j][0] + Jt[i][1] * Jt[j][1] + Jt[i][2] * Jt[j][2]);
+            if (!c->prismatic[i]) {
+                /* i <= j: d²t/dq_i dq_j = z_i × ∂t/∂q_j (revolute i); d²a = z_i × ∂a/∂q_j */
+                double tt[3], aa[3];
+                cross3(z[i], Jt[j], tt);
+                cross3(z[i], Ja[j], aa);
+                h += 2.0 * (e[0] * tt[0] + e[1] * tt[1] + e[2] * tt[2])
+                     - (tc->d[0] * aa[0] + tc->d[1] * aa[1] + tc->d[2] * aa[2]);
+            }
+            if (i == j) h += 2.0 * tc->k[i];
+            H[i][j] = H[j][i] = h;
+        }
+    return f;
+}
+
+/* Solve (A + lam I) y = b, m x m (m <= MAXJ), by Cholesky; -1 if not positive definite. */
+static int chol_n(double (*A)[MAXJ], double lam, const double *b, double *y, int m) {
+    double L[MAXJ][MAXJ], t[MAXJ];
+    for (int j = 0; j < m; j++) {
+        double d = A[j][j] + lam;
+        for (int k = 0; k < j; k++) d -= L[j][k] * L[j][k];
+        if (!(d > 0.0)) return -1;
+        d = sqrt(d);
+        L[j][j] = d;
+        for (int i = j + 1; i < m; i++) {
+            double s = A[i][j];
+            for (int k = 0; k < j; k++) s -= L[i][k] * L[j][k];
+            L[i][j] = s / d;
+        }
+    }
+    for (int i = 0; i < m; i++) {
+        double s = b[i];
+        for (int k = 0; k < i; k++) s -= L[i][k] * t[k];
+        t[i] = s / L[i][i];
+    }
+    for (int i = m - 1; i >= 0; i--) {
+        double s = t[i];
+        for (int k = i + 1; k < m; k++) s -= L[k][i] * y[k];
+        y[i] = s / L[i][i];
+    }
+    return 0;
+}
+
+#define TOUCH_STEPS 200
+
+/* The cost's local minimum from start (clipped to the limits) into q: Newton steps on the
+ * joints not held at a limit (a joint at a limit whose gradient pushes out of it is held),
+ * the Hessian shifted until positive definite where it is not, a backtracking line search
+ * along the clipped path.  Returns the steps taken, or -1 if it did not settle. */
+static int touch_min(const Chain *c, const TouchCost *tc, const double *start, double *q,
+                     double *task, double maxstep, int steps) {
+    int n = c->n;
+    double g[MAXJ], H[MAXJ][MAXJ], Hf[MAXJ][MAXJ], gf[MAXJ], y[MAXJ], dq[MAXJ], qn[MAXJ];
+    int idx[MAXJ];
+    for (int j = 0; j < n; j++) q[j] = start[j] < c->lo[j] ? c->lo[j] : (start[j] > c->hi[j] ? c->hi[j] : start[j]);
+    double f = touch_eval(c, tc, q, g, H, task);
+    for (int it = 0; it < steps; it++) {
+        int m = 0;
+        double gmax = 0.0;
+        for (int j = 0; j < n; j++) {
+            if ((q[j] <= c->lo[j] && g[j] > 0.0) || (q[j] >= c->hi[j] && g[j] < 0.0)) continue;
+            idx[m++] = j;
+            if (fabs(g[j]) > gmax) gmax = fabs(g[j]);
+        }
+        if (gmax < 1e-14) return it;
+        for (int a = 0; a < m; a++) {
+            gf[a] = -g[idx[a]];
+            for (int b = 0; b < m; b++) Hf[a][b] = H[idx[a]][idx[b]];
+        }
+        double lam = 0.0;
+        while (chol_n(Hf, lam, gf, y, m)) {
+            lam = lam == 0.0 ? 1e-8 : lam * 10.0;
+            if (lam > 1e8) return -1;
+        }
+        for (int j = 0; j < n; j++) dq[j] = 0.0;
+        double big = 0.0;
+        for (int a = 0; a < m; a++) { dq[idx[a]] = y[a]; if (fabs(y[a]) > big) big = fabs(y[a]); }
+        if (big > maxstep)
+            for (int j = 0; j < n; j++) dq[j] *= maxstep / big;
+        double alpha = 1.0, fn = f, tn = 0.0;
+        int ok = 0, moved = 0;
+        for (int ls = 0; ls < 40; ls++) {
+            double slope = 0.0;
+            moved = 0;
+            for (int j = 0; j < n; j++) {
+                double x = q[j] + alpha * dq[j];
+                x = x < c->lo[j] ? c->lo[j] : (x > c->hi[j] ? c->hi[j] : x);
+                if (x != q[j]) moved = 1;
+                qn[j] = x;
+                slope += g[j] * (x - q[j]);
+            }
+            if (!moved) break;
+            fn = touch_eval(c, tc, qn, NULL, NULL, &tn);
+            if (fn <= f + 1e-4 * slope || (fn <= f && alpha < 1e-3)) { ok = 1; break; }
+            alpha *= 0.5;
+        }
+        if (!moved) return it;                       /* the step is below rounding */
+        if (!ok) return gmax < 1e-9 ? it : -1;       /* no descent: settled to rounding */
+        memcpy(q, qn, n * sizeof(double));
+        f = touch_eval(c, tc, q, g, H, task);
+    }
+    return -1;
+}
+
+/* DrakeIK.polish on the chain: weighted minimum-norm Newton steps onto the pose Tt (4x4),
+ * joints clipped to the limits, until the position and angle errors are both below 1e-12
+ * (at most `iters` steps).  Returns 0, or -1 if a step could not be solved. */
+static int pose_polish(const Chain *c, const double *Tt, double *q, int iters) {
+    int n = c->n;
+    double e[6], J[6][MAXJ], A[6][6], y[6];
+    for (int it = 0; it < iters; it++) {
+        error_jac(c, q, Tt, e, J, 0);
+        if (sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) < 1e-12
+            && sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]) < 1e-12) break;
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j <= i; j++) {
+                double s = 0.0;
+                for (int m = 0; m < n; m++) s += J[i][m] * c->winv[m] * J[j][m];
+                A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
+            }
+        if (chol_solve(A, e, y, 6)) return -1;
+        for (int m = 0; m < n; m++) {
+            double s = 0.0;
+            for (int i = 0; i < 6; i++) s += J[i][m] * y[i];
+            q[m] += c->winv[m] * s;
+            if (q[m] < c->lo[m]) q[m] = c->lo[m];
+            if (q[m] > c->hi[m]) q[m] = c->hi[m];
+        }
+    }
+    return 0;
+}
+
+/* The touch's pose at q: the flange turned so that the pointer lies along d (the least
+ * rotation, about R u × d), the tip at P (4x4 row-major into Tt). */
+static void touch_pose(const Chain *c, const TouchCost *tc, const double *q, double *Tt) {
+    double R[9], p[3], a[3], x[3], K[9], KK[9], M[9], Rm[9], off[3];
+    fk(c, q, R, p, NULL, NULL);
+    mul3(R, tc->u, a);
+    cross3(a, tc->d, x);
+    double s = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    double cs = a[0] * tc->d[0] + a[1] * tc->d[1] + a[2] * tc->d[2];
+    if (s > 1e-300) { x[0] /= s; x[1] /= s; x[2] /= s; }
+    K[0] = 0; K[1] = -x[2]; K[2] = x[1]; K[3] = x[2]; K[4] = 0; K[5] = -x[0];
+    K[6] = -x[1]; K[7] = x[0]; K[8] = 0;
+    mul33(K, K, KK);
+    for (int i = 0; i < 9; i++) M[i] = (i % 4 == 0 ? 1.0 : 0.0) + s * K[i] + (1.0 - cs) * KK[i];
+    mul33(M, R, Rm);
+    mul3(Rm, tc->off, off);
+    for (int i = 0; i < 3; i++) {
+        Tt[4 * i] = Rm[3 * i]; Tt[4 * i + 1] = Rm[3 * i + 1]; Tt[4 * i + 2] = Rm[3 * i + 2];
+        Tt[4 * i + 3] = tc->P[i] - off[i];
+    }
+    Tt[12] = Tt[13] = Tt[14] = 0.0; Tt[15] = 1.0;
+}
+
+/* An exact touch near q1, without SNOPT (runtime/arms/touch_any.py's estimate of where the
+ * touch's second program and polish lead): Gauss-Newton minimum-norm steps onto the task
+ * (the tip at P, the pointer along d: 5 rows), then the polish onto the pose whose shaft is
+ * turned onto d.  Returns the task's error left (m + rad), INFINITY if a step failed. */
+static double touch_near(const Chain *c, const TouchCost *tc, const double *q1, double *q) {
+    int n = c->n;
+    double R[9], p[3], z[MAXJ][3], o[MAXJ][3], r[3], t[3], a[3], e[5], J[6][MAXJ];
+    double A[6][6], y[6], Tt[16];
+    memcpy(q, q1, n * sizeof(double));
+    for (int it = 0; it < 30; it++) {
+        fk(c, q, R, p, z, o);
+        mul3(R, tc->off, r);
+        mul3(R, tc->u, a);
+        for (int i = 0; i < 3; i++) { t[i] = p[i] + r[i]; e[i] = tc->P[i] - t[i]; }
+        double h[3] = {1.0, 0.0, 0.0}, b1[3], b2[3], x[3];
+        if (fabs(a[0]) > 0.6) { h[0] = 0.0; h[1] = 1.0; }
+        cross3(a, h, b1);
+        double nb = sqrt(b1[0] * b1[0] + b1[1] * b1[1] + b1[2] * b1[2]);
+        b1[0] /= nb; b1[1] /= nb; b1[2] /= nb;
+        cross3(a, b1, b2);
+        cross3(a, tc->d, x);
+        double sn = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        double cs = a[0] * tc->d[0] + a[1] * tc->d[1] + a[2] * tc->d[2];
+        double fct = sn > 1e-300 ? atan2(sn, cs) / sn : 1.0;
+        e[3] = fct * (b1[0] * x[0] + b1[1] * x[1] + b1[2] * x[2]);
+        e[4] = fct * (b2[0] * x[0] + b2[1] * x[1] + b2[2] * x[2]);
+        for (int j = 0; j < n; j++) {
+            double jv[3], jw[3] = {0.0, 0.0, 0.0}, l[3] = {t[0] - o[j][0], t[1] - o[j][1], t[2] - o[j][2]};
+            if (c->prismatic[j]) memcpy(jv, z[j], sizeof jv);
+            else { cross3(z[j], l, jv); memcpy(jw, z[j], sizeof jw); }
+            J[0][j] = jv[0]; J[1][j] = jv[1]; J[2][j] = jv[2];
+            J[3][j] = b1[0] * jw[0] + b1[1] * jw[1] + b1[2] * jw[2];
+            J[4][j] = b2[0] * jw[0] + b2[1] * jw[1] + b2[2] * jw[2];
+        }
+        double err = 0.0;
+        for (int i = 0; i < 5; i++) err += e[i] * e[i];
+        if (sqrt(err) < 1e-13) break;
+        for (int i = 0; i < 5; i++)
+            for (int j = 0; j <= i; j++) {
+                double s = 0.0;
+                for (int m = 0; m < n; m++) s += J[i][m] * J[j][m];
+                A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
+            }
+        if (chol_solve(A, e, y, 5)) return INFINITY;
+        for (int m = 0; m < n; m++) {
+            double s = 0.0;
+            for (int i = 0; i < 5; i++) s += J[i][m] * y[i];
+            q[m] += s;
+            if (q[m] < c->lo[m]) q[m] = c->lo[m];
+            if (q[m] > c->hi[m]) q[m] = c->hi[m];
+        }
+    }
+    touch_pose(c, tc, q, Tt);
+    if (pose_polish(c, Tt, q, 30)) return INFINITY;
+    double ee[6];
+    error_jac(c, q, Tt, ee, NULL, 0);
+    return sqrt(ee[0] * ee[0] + ee[1] * ee[1] + ee[2] * ee[2]) + sqrt(ee[3] * ee[3] + ee[4] * ee[4] + ee[5] * ee[5]);
+}
+
 /* --- Python --------------------------------------------------------------------------- */
 
 typedef struct { Py_buffer b; int ok; } Buf;
@@ -743,7 +1004,80 @@ static PyObject *chain_restarts(ChainObject *self, PyObject *args) {
     return Py_BuildValue("(id)", r, besterr);
 }
 
+/* The touch's cost from Python's buffers: point, d, offset (3 each), pull k, seed (n). */
+static int touch_cost(const Chain *c, PyObject *Pt, PyObject *D, PyObject *Of, PyObject *K,
+                      PyObject *S, TouchCost *tc) {
+    Buf b[5];
+    PyObject *o[5] = {Pt, D, Of, K, S};
+    Py_ssize_t len[5] = {3, 3, 3, c->n, c->n};
+    int bad = 0;
+    for (int i = 0; i < 5; i++) b[i].ok = 0;
+    for (int i = 0; i < 5 && !bad; i++) bad = get(o[i], &b[i], len[i], 0);
+    if (!bad) {
+        memcpy(tc->P, b[0].b.buf, sizeof tc->P);
+        memcpy(tc->d, b[1].b.buf, sizeof tc->d);
+        memcpy(tc->off, b[2].b.buf, sizeof tc->off);
+        memcpy(tc->k, b[3].b.buf, c->n * sizeof(double));
+        memcpy(tc->s, b[4].b.buf, c->n * sizeof(double));
+        double L = sqrt(tc->off[0] * tc->off[0] + tc->off[1] * tc->off[1] + tc->off[2] * tc->off[2]);
+        if (L > 1e-9) { tc->u[0] = tc->off[0] / L; tc->u[1] = tc->off[1] / L; tc->u[2] = tc->off[2] / L; }
+        else { tc->u[0] = 0.0; tc->u[1] = 0.0; tc->u[2] = 1.0; }
+    }
+    for (int i = 0; i < 5; i++) rel(&b[i]);
+    return bad;
+}
+
+/* touch_min(point, d, offset, k, seed, start, out) -> (steps or -1, the task's cost at out) */
+static PyObject *chain_touch_min(ChainObject *self, PyObject *args) {
+    PyObject *Pt, *D, *Of, *K, *S, *St, *O;
+    double maxstep = INFINITY;
+    int steps = TOUCH_STEPS;
+    if (!PyArg_ParseTuple(args, "OOOOOOO|di", &Pt, &D, &Of, &K, &S, &St, &O, &maxstep, &steps))
+        return NULL;
+    TouchCost tc;
+    if (touch_cost(&self->c, Pt, D, Of, K, S, &tc)) return NULL;
+    Buf bs, bo;
+    bo.ok = 0;
+    if (get(St, &bs, self->c.n, 0) || get(O, &bo, self->c.n, 1)) { rel(&bs); rel(&bo); return NULL; }
+    double task = INFINITY;
+    int r = touch_min(&self->c, &tc, (const double *)bs.b.buf, (double *)bo.b.buf, &task, maxstep, steps);
+    rel(&bs); rel(&bo);
+    return Py_BuildValue("(id)", r, task);
+}
+
+/* touch_near(point, d, offset, q1, out) -> the tip's error plus the pointer's at out */
+static PyObject *chain_touch_near(ChainObject *self, PyObject *args) {
+    PyObject *Pt, *D, *Of, *Q, *O;
+    if (!PyArg_ParseTuple(args, "OOOOO", &Pt, &D, &Of, &Q, &O)) return NULL;
+    TouchCost tc;
+    if (touch_cost(&self->c, Pt, D, Of, Q, Q, &tc)) return NULL;
+    Buf bq, bo;
+    bo.ok = 0;
+    if (get(Q, &bq, self->c.n, 0) || get(O, &bo, self->c.n, 1)) { rel(&bq); rel(&bo); return NULL; }
+    double r = touch_near(&self->c, &tc, (const double *)bq.b.buf, (double *)bo.b.buf);
+    rel(&bq); rel(&bo);
+    return PyFloat_FromDouble(r);
+}
+
+/* polish(target, q) -> 0 or -1: DrakeIK.polish's steps on the chain, q in place */
+static PyObject *chain_polish(ChainObject *self, PyObject *args) {
+    PyObject *T, *Q;
+    if (!PyArg_ParseTuple(args, "OO", &T, &Q)) return NULL;
+    Buf bt, bq;
+    bq.ok = 0;
+    if (get(T, &bt, 16, 0) || get(Q, &bq, self->c.n, 1)) { rel(&bt); rel(&bq); return NULL; }
+    int r = pose_polish(&self->c, (const double *)bt.b.buf, (double *)bq.b.buf, 12);
+    rel(&bt); rel(&bq);
+    return PyLong_FromLong(r);
+}
+
 static PyMethodDef chain_methods[] = {
+    {"polish", (PyCFunction)chain_polish, METH_VARARGS,
+     "polish(target, q) -> 0 or -1: weighted minimum-norm Newton steps to target, q in place"},
+    {"touch_min", (PyCFunction)chain_touch_min, METH_VARARGS,
+     "touch_min(point, d, offset, k, seed, start, out[, maxstep, steps]) -> (steps or -1, the task's cost)"},
+    {"touch_near", (PyCFunction)chain_touch_near, METH_VARARGS,
+     "touch_near(point, d, offset, q1, out) -> the error left at out"},
     {"restarts", (PyCFunction)chain_restarts, METH_VARARGS,
      "restarts(target, seed, starts, out, best, pos_tol, rot_tol) -> the restart that solved, or -1"},
     {"null", (PyCFunction)chain_null, METH_VARARGS,

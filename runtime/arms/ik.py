@@ -64,6 +64,10 @@ class DrakeIK:
             self._options.SetOption(sid, "Major feasibility tolerance", SNOPT_TOL)
             self._options.SetOption(sid, "Major optimality tolerance", SNOPT_TOL)
         self._ctx = plant.CreateDefaultContext()
+        #: The arm's compiled chain (runtime/arms/_chainik.c), if it has one: the touches'
+        #: polish runs on it, and the person asks it where the pointer's shaft goes
+        #: (runtime/arms/touch_any.py).
+        self.chain = None
 
     # --- the plant's kinematics -----------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -111,6 +115,21 @@ class DrakeIK:
                 return None
             q = np.clip(q, self.lower, self.upper)
         ep, eo = self.errors(q, target)
+        if ep > IK_POS_TOL / 10 or eo > IK_ROT_TOL / 10:
+            return None
+        return q
+
+    def polish_touch(self, q: np.ndarray, target: np.ndarray) -> np.ndarray | None:
+        """:meth:`polish` (inside the limits) on the compiled chain if there is one: the same
+        steps (the chain's FK is the plant's to about 1e-15), about 30 µs instead of 500."""
+        c = self.chain
+        if c is None:
+            return self.polish(q, target)
+        q = np.array(q, float)
+        target = np.ascontiguousarray(target, float)
+        if c.polish(target, q) != 0:
+            return None
+        ep, eo = c.errors(q, target)
         if ep > IK_POS_TOL / 10 or eo > IK_ROT_TOL / 10:
             return None
         return q
@@ -170,15 +189,30 @@ class DrakeIK:
         length = float(np.linalg.norm(offset))
         u = offset / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
 
-        def task(ik):
-            ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3))
-            ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0)
+        # One program for the direction: the task's costs and the pull to the seed, which the
+        # second optimisation takes out (and the next start puts back): the same programs, cost
+        # for cost in the same order, as building each anew, without building them.
+        ik = self._IK(self.plant, with_joint_limits=True)
+        ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3))
+        ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0)
+        prog, qv = ik.get_mutable_prog(), ik.q()
+        pull = prog.AddQuadraticErrorCost(2.0 * SEED_WEIGHT * np.diag(self.weights ** 2), seed,
+                                          qv)
+
+        def solve(start):
+            prog.SetInitialGuess(qv, start)
+            q = np.asarray(self._solver.Solve(prog, start, self._options).GetSolution(qv), float)
+            return q if np.all(np.isfinite(q)) else None
 
         for start in self._starts(seed, restarts):
-            q = self._optimise(task, start, seed, True)
+            q = solve(start)
             if q is None:
                 continue
-            q = self._optimise(task, q, None, True)  # the task alone, from the pulled optimum
+            prog.RemoveCost(pull)
+            try:
+                q = solve(q)  # the task alone, from the pulled optimum
+            finally:
+                prog.AddCost(pull)
             if q is None:
                 continue
             # The exact pose nearest the optimum: the shaft turned onto the direction.
@@ -187,7 +221,7 @@ class DrakeIK:
             target = np.eye(4)
             target[:3, :3] = Rm
             target[:3, 3] = point - Rm @ offset
-            polished = self.polish(q, target)
+            polished = self.polish_touch(q, target)
             if polished is not None and self.verified(polished, target):
                 return polished
         return None

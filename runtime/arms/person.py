@@ -10,7 +10,8 @@ import numpy as np
 
 from pointing.runtime.arms.base import ArmError, as_vector
 from pointing.runtime.arms.shaft import TIP_FREE
-from pointing.runtime.arms.touch import stanford_touch
+from pointing.runtime.arms.touch import _same_shaft, stanford_touch
+from pointing.runtime.arms.touch_any import shaft_blocked
 
 
 class Person:
@@ -76,10 +77,31 @@ class Person:
         offset = self._tip_offset
         length = float(np.linalg.norm(offset))
         u = offset / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+        directions = list(directions)
+        # Any arm but the Stanford arm with a straight pointer: a direction whose shaft goes
+        # into a part whatever the joints is passed over before the optimiser
+        # (runtime/arms/touch_any.py); if every direction fails and one was passed over so, the
+        # loop runs again without that, for the error it always gave.
+        if not self._stanford and self._ik.chain is not None and _same_shaft(self, offset):
+            passed: list = []
+            try:
+                return self._touch_along(point, directions, offset, u, passed)
+            except ArmError:
+                if not passed:
+                    raise
+        return self._touch_along(point, directions, offset, u, None)
+
+    def _touch_along(self, point, directions, offset, u, passed: list | None) -> np.ndarray:
+        """:meth:`touch_q`'s loop over the pointer's directions; with ``passed`` (a list), a
+        direction along which the shaft goes into a part whatever the joints is passed over
+        without the optimiser, and put in it."""
         seen_reach = False
         blocked: list[tuple[str, str]] = []
         for d in directions:
             if not self._stanford:
+                if passed is not None and shaft_blocked(self, point, d, offset):
+                    passed.append(d)
+                    continue
                 q = self._ik.solve_touch(point, d, offset, self._q)
                 if q is None:
                     continue

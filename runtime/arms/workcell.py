@@ -338,7 +338,7 @@ class Workcell:
         else:
             from pointing.runtime.arms.ik import DrakeIK
             self._ik = DrakeIK(plant, flange, self._lower, self._upper, self._weight)
-            self._kin  # noqa: B018  (any other arm's IK is on it from the start)
+            self._ik.chain = self._kin._c   # (any other arm's IK is on it from the start)
         self._levers = self._lever_arms()
         if "fiducial" not in self._frames:
             raise ArmError(f"scene {scene}: there is no frame named 'fiducial' (the fiducial "

@@ -1,0 +1,79 @@
+"""How the simulated person holds any arm but the Stanford arm to touch a point: which
+directions of the pointer need Drake's optimiser at all (issue #30).
+
+The joints of a touch are Drake's optimiser's (``DrakeIK.solve_touch``: SNOPT on the tip's
+position and the pointer's direction pulled to the current joints, then on the task alone, then
+a Newton polish), direction by direction (straight down, then tilted), the first whose joints
+collide with nothing: that answer is what SNOPT's path from the current joints leads to, and
+nothing cheaper finds the same one (the compiled minimum of the same first program lands in
+another of its local minima from about one start in six; see docs/benchmarks.md).
+
+What is cheaper is passing over a direction whose every way of holding the pointer collides.
+When the pointer's shaft lies on the line from the flange's origin to the tip (the straight
+pointer: ``touch._same_shaft``), its capsule, round about that line, is in the same place at
+every turn about the pointer and at every arm configuration that holds the tip at the point with
+the pointer along the direction.  One such configuration, found by the compiled chain
+(runtime/arms/_chainik.c's ``touch_min`` and ``touch_near``: about 50 µs), shows where the shaft
+is; if it goes more than :data:`DEPTH` into something that is not the arm (a part, the table, a
+taught shape), so does the shaft at the optimiser's answer (whose tip and direction are within
+1e-6 of the same), which then collides: the direction would have been passed over after the
+optimiser, and is now passed over before it.  Which joints a touch finds is unchanged, to the
+last bit.  Only when every direction fails does the person's loop run again without this, so
+that the error (out of reach, or which parts collide) is the one it always was.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from pointing.runtime.arms.ik import SEED_WEIGHT
+
+#: How far (m) the shaft must go into something for the direction to be passed over: far more
+#: than the shaft moves between two configurations that hold the tip within the IK's
+#: tolerances (about 1e-7 m at the shaft's root).
+DEPTH = 1e-5
+#: The compiled configuration's pose error (m + rad) below which it shows where the shaft is.
+EXACT = 1e-10
+#: Newton steps towards the first program's minimum before the Gauss-Newton steps onto the
+#: pose (any configuration holding the tip there will do: this only brings it near).
+STEPS = 40
+
+
+def _shaft_in(arm, depth: float) -> bool:
+    """Whether the pointer's shaft, at the joints last set in the arm's query context, goes
+    more than ``depth`` into something that is not on the arm."""
+    query = arm._query()
+    try:
+        pairs = query.ComputePointPairPenetration()
+    except Exception:   # a shape pair without penetration support: no shortcut
+        return False
+    inspector = query.inspector()
+    plant, shaft = arm._plant, arm._shaft_id
+    for p in pairs:
+        if shaft not in (p.id_A, p.id_B) or not p.depth > depth:
+            continue
+        other = p.id_B if p.id_A == shaft else p.id_A
+        body = plant.GetBodyFromFrameId(inspector.GetFrameId(other))
+        if body is None or body.model_instance() != arm._arm:
+            return True
+    return False
+
+
+def shaft_blocked(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
+    """Whether every way of holding the tip (``offset``, ARM's frame) at ``point`` with the
+    pointer along ``d`` puts the shaft into something that is not the arm; False when that
+    cannot be told cheaply (then the optimiser decides).  The caller has checked that the shaft
+    lies on the line from the flange's origin to the tip."""
+    ik = arm._ik
+    c = ik.chain
+    if c is None:
+        return False
+    f = np.ascontiguousarray
+    point, d, offset = f(point, float), f(d, float), f(offset, float)
+    q0 = f(arm._q, float)
+    pull = f(2.0 * SEED_WEIGHT * ik.weights ** 2, float)
+    q1, q = np.empty(len(q0)), np.empty(len(q0))
+    c.touch_min(point, d, offset, pull, q0, q0, q1, np.inf, STEPS)
+    if not c.touch_near(point, d, offset, q1, q) < EXACT:
+        return False
+    arm._plant.SetPositions(arm._work_plant, arm._arm, q)
+    return _shaft_in(arm, DEPTH)
