@@ -9,8 +9,16 @@ every pass does the same work; a touch's time is its least of three passes (CPU,
 frames and points near them, among them some whose straight-down pointer collides with the
 part (then the tilted ones are tried).  A touch the arm cannot make (out of the FR3's reach)
 is counted, not timed.  ``--quick``: the first five touches, two passes.
+
+The same touches (the FR3's): :func:`same_touches` runs ``touch_q`` beside the former loop
+(:func:`former_touch`: before runtime/arms/touch_any.py, a new SNOPT program for each
+optimisation, the polish in numpy on the plant) on points about the scene's parts and random
+reachable ones, and measures how far SNOPT's own answer moves when its starts move by 1e-9 or
+its tolerances are tightened to 1e-10: the bound within which two answers are the same touch.
 """
 from __future__ import annotations
+
+import numpy as np
 
 from .common import Figure, cpu, median
 
@@ -58,10 +66,162 @@ def _arm_touches(label: str, arm, log, quick: bool) -> list[Figure]:
                    extra={"made": len(times), "not_made": failed})]
 
 
+#: The random reachable touches of :func:`same_touches` (``--quick``: 50).
+SAME = 500
+
+
+def former_solve_touch(ik, point, direction, offset, seed, restarts=2, jitter=None,
+                       options=None):
+    """``DrakeIK.solve_touch`` before runtime/arms/touch_any.py: a new program for each
+    optimisation, numpy's polish on the plant; ``jitter`` (a generator) moves each start by
+    N(0, 1e-9), ``options`` replaces SNOPT's."""
+    from pointing.runtime.kinematics import rot_between
+
+    u = offset / np.linalg.norm(offset)
+
+    def task(k):
+        k.AddPositionCost(ik.world, point, ik.frame, offset, np.eye(3))
+        k.AddAngleBetweenVectorsCost(ik.world, direction, ik.frame, u, 1.0)
+
+    saved = ik._options
+    if options is not None:
+        ik._options = options
+    try:
+        for start in ik._starts(seed, restarts):
+            if jitter is not None:
+                start = start + jitter.normal(0.0, 1e-9, len(start))
+            q = ik._optimise(task, start, seed, True)
+            if q is None:
+                continue
+            q = ik._optimise(task, q, None, True)
+            if q is None:
+                continue
+            T = ik.fk(q)
+            Rm = rot_between(T[:3, :3] @ u, direction) @ T[:3, :3]
+            target = np.eye(4)
+            target[:3, :3] = Rm
+            target[:3, 3] = point - Rm @ offset
+            polished = ik.polish(q, target)
+            if polished is not None and ik.verified(polished, target):
+                return polished
+        return None
+    finally:
+        ik._options = saved
+
+
+def former_touch(arm, point, directions):
+    """``touch_q``'s loop before (any arm but the Stanford arm): (joints, direction) or the
+    error's text."""
+    offset = arm._tip_offset
+    seen, blocked = False, []
+    for d in directions:
+        q = former_solve_touch(arm._ik, point, d, offset, arm._q)
+        if q is None:
+            continue
+        seen = True
+        pairs = arm.collision_pairs(q)
+        if not pairs:
+            return q, d
+        blocked = blocked or pairs
+    if not seen:
+        return (f"cannot touch {arm.point_text(point)}: the pointer tip cannot reach it within "
+                "the joint limits")
+    return f"cannot touch {arm.point_text(point)}: every way of reaching it collides " \
+           f"({arm._pair_text(blocked)})"
+
+
+def touch_points(arm, rng, n_random: int) -> list:
+    """Points on and just above the scene's frames (where the shaft meets the parts), then
+    ``n_random`` random reachable ones (the tip at random joints inside the limits)."""
+    frames = arm.scene_frames()
+    lo, hi = arm.joint_limits
+    out = []
+    for name in sorted(frames):
+        for dz in (0.0, 0.01, 0.03):
+            out.append(frames[name][:3, 3] + np.array([0.0, 0.0, dz]) + rng.normal(0, 0.005, 3))
+    tip = arm._tip_offset
+    for _ in range(n_random):
+        T = arm.arm_pose(rng.uniform(lo, hi))
+        out.append(T[:3, 3] + T[:3, :3] @ tip)
+    return out
+
+
+def turn_about(arm, qa, qb) -> float:
+    """The turn (rad) about the pointer between the flange's orientations at qa and qb."""
+    from pointing.runtime.kinematics import rot_log
+
+    u = arm._tip_offset / np.linalg.norm(arm._tip_offset)
+    Ra, Rb = arm.arm_pose(qa)[:3, :3], arm.arm_pose(qb)[:3, :3]
+    return abs(float(rot_log(Ra.T @ Rb) @ u))
+
+
+def same_touches(arm, n_random: int, log) -> dict:
+    """touch_q against the former loop, and SNOPT's own answer moved, on the scene's points and
+    ``n_random`` random reachable ones, each from current joints near home."""
+    from pydrake.solvers import SolverOptions
+
+    from pointing.runtime.arms.base import ArmError
+
+    rng, jit = np.random.default_rng(30), np.random.default_rng(9)
+    ik = arm._ik
+    tight = SolverOptions()
+    sid = ik._solver.solver_id()
+    tight.SetOption(sid, "Major feasibility tolerance", 1e-10)
+    tight.SetOption(sid, "Major optimality tolerance", 1e-10)
+    home, (lo, hi) = arm.home_q, arm.joint_limits
+    dirs = list(arm._touch_directions())
+    r = {"made": 0, "errors": 0, "new_joints": 0.0, "new_turn": 0.0, "own_joints": 0.0,
+         "own_turn": 0.0, "own_n": 0}
+    own: list[float] = []
+    for point in touch_points(arm, rng, n_random):
+        start = np.clip(home + rng.normal(0.0, 0.2, len(home)), lo, hi)
+        if arm.in_collision(start):
+            start = home
+        arm.set_q(start)
+        old = former_touch(arm, point, dirs)
+        try:
+            new = arm.touch_q(point)
+        except ArmError as exc:
+            if not isinstance(old, str) or str(exc) != old:
+                raise AssertionError(f"a different outcome at {point}: {exc} / {old}")
+            r["errors"] += 1
+            continue
+        if isinstance(old, str):
+            raise AssertionError(f"a different outcome at {point}: a touch / {old}")
+        q_old, d = old
+        r["made"] += 1
+        r["new_joints"] = max(r["new_joints"], float(np.abs(new - q_old).max()))
+        r["new_turn"] = max(r["new_turn"], turn_about(arm, new, q_old))
+        for kw in ({"jitter": jit}, {"options": tight}):   # SNOPT's own answer, moved
+            q = former_solve_touch(ik, point, d, arm._tip_offset, arm._q, **kw)
+            if q is not None:
+                r["own_n"] += 1
+                own.append(float(np.abs(q - q_old).max()))
+                r["own_joints"] = max(r["own_joints"], own[-1])
+                r["own_turn"] = max(r["own_turn"], turn_about(arm, q, q_old))
+    arm.set_q(home)
+    r["own_median"] = median(own) if own else 0.0
+    log(f"  FR3 same touches: {r['made']} made, {r['errors']} the same error; touch_q against "
+        f"the former loop: joints {r['new_joints']:.1e} rad, turn {r['new_turn']:.1e} rad; "
+        f"SNOPT's own answer moved (starts ±1e-9, tolerance 1e-10; {r['own_n']}): joints "
+        f"median {r['own_median']:.1e}, max {r['own_joints']:.1e} rad, turn max "
+        f"{r['own_turn']:.1e} rad")
+    return r
+
+
 def touch(quick: bool, log) -> list[Figure]:
     from pointing.runtime.arms.sim import SimulatedArm
     from pointing.runtime.arms.workcell import ArmSpec
 
     figs = _arm_touches("Stanford arm", SimulatedArm(), log, quick)
-    figs += _arm_touches("FR3", SimulatedArm(arm=ArmSpec("fr3")), log, quick)
+    fr3 = SimulatedArm(arm=ArmSpec("fr3"))
+    figs += _arm_touches("FR3", fr3, log, quick)
+    r = same_touches(fr3, 50 if quick else SAME, log)
+    figs.append(Figure("touch", "FR3: touch_q against the former loop, largest joint difference "
+                       "(rad)", r["new_joints"], "rad", ("<=", r["own_median"]), fmt="{:.1e}",
+                       shown_target=f"<= SNOPT's own move, median {r['own_median']:.1e} "
+                                    f"(max {r['own_joints']:.1e}; turn {r['new_turn']:.1e} "
+                                    f"against {r['own_turn']:.1e}; {r['made']} touches, "
+                                    f"{r['errors']} errors alike)",
+                       extra=r))
     return figs

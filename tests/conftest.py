@@ -25,6 +25,7 @@ NEEDS = {
     "test_franka.py": ("drake", "franky"), "test_fr3_model.py": ("drake", "franky"),
     "test_ik_fast.py": ("drake",), "test_vision_sim.py": ("drake",),
     "test_chainik.py": ("drake",), "test_touch_fast.py": ("drake",),
+    "test_touch_any.py": ("drake",),
     "test_shapes_program.py": ("drake",), "test_web_browser.py": ("drake",),
     "test_shapes_franka.py": ("drake", "franky"), "test_replay_franka.py": ("drake", "franky"),
 }

@@ -623,10 +623,12 @@ static int touch_min(const Chain *c, const TouchCost *tc, const double *start, d
 
 /* DrakeIK.polish on the chain: weighted minimum-norm Newton steps onto the pose Tt (4x4),
  * joints clipped to the limits, until the position and angle errors are both below 1e-12
- * (at most `iters` steps).  Returns 0, or -1 if a step could not be solved. */
-static int pose_polish(const Chain *c, const double *Tt, double *q, int iters) {
+ * (at most `iters` steps); with `hold`, a joint once clipped is held at its limit after.
+ * Returns 0, or -1 if a step could not be solved. */
+static int pose_polish(const Chain *c, const double *Tt, double *q, int iters, int hold) {
     int n = c->n;
-    double e[6], J[6][MAXJ], A[6][6], y[6];
+    double e[6], J[6][MAXJ], A[6][6], y[6], w[MAXJ];
+    memcpy(w, c->winv, n * sizeof(double));
     for (int it = 0; it < iters; it++) {
         error_jac(c, q, Tt, e, J, 0);
         if (sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) < 1e-12
@@ -634,16 +636,16 @@ static int pose_polish(const Chain *c, const double *Tt, double *q, int iters) {
         for (int i = 0; i < 6; i++)
             for (int j = 0; j <= i; j++) {
                 double s = 0.0;
-                for (int m = 0; m < n; m++) s += J[i][m] * c->winv[m] * J[j][m];
+                for (int m = 0; m < n; m++) s += J[i][m] * w[m] * J[j][m];
                 A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
             }
         if (chol_solve(A, e, y, 6)) return -1;
         for (int m = 0; m < n; m++) {
             double s = 0.0;
             for (int i = 0; i < 6; i++) s += J[i][m] * y[i];
-            q[m] += c->winv[m] * s;
-            if (q[m] < c->lo[m]) q[m] = c->lo[m];
-            if (q[m] > c->hi[m]) q[m] = c->hi[m];
+            q[m] += w[m] * s;
+            if (q[m] < c->lo[m]) { q[m] = c->lo[m]; if (hold) w[m] = 0.0; }
+            if (q[m] > c->hi[m]) { q[m] = c->hi[m]; if (hold) w[m] = 0.0; }
         }
     }
     return 0;
@@ -675,12 +677,14 @@ static void touch_pose(const Chain *c, const TouchCost *tc, const double *q, dou
 /* An exact touch near q1, without SNOPT (runtime/arms/touch_any.py's estimate of where the
  * touch's second program and polish lead): Gauss-Newton minimum-norm steps onto the task
  * (the tip at P, the pointer along d: 5 rows), then the polish onto the pose whose shaft is
- * turned onto d.  Returns the task's error left (m + rad), INFINITY if a step failed. */
+ * turned onto d; a joint that reaches a limit is held there.  Returns the pose error left
+ * (m + rad), INFINITY if a step failed. */
 static double touch_near(const Chain *c, const TouchCost *tc, const double *q1, double *q) {
     int n = c->n;
     double R[9], p[3], z[MAXJ][3], o[MAXJ][3], r[3], t[3], a[3], e[5], J[6][MAXJ];
-    double A[6][6], y[6], Tt[16];
+    double A[6][6], y[6], Tt[16], w[MAXJ];
     memcpy(q, q1, n * sizeof(double));
+    for (int m = 0; m < n; m++) w[m] = 1.0;
     for (int it = 0; it < 30; it++) {
         fk(c, q, R, p, z, o);
         mul3(R, tc->off, r);
@@ -712,20 +716,20 @@ static double touch_near(const Chain *c, const TouchCost *tc, const double *q1, 
         for (int i = 0; i < 5; i++)
             for (int j = 0; j <= i; j++) {
                 double s = 0.0;
-                for (int m = 0; m < n; m++) s += J[i][m] * J[j][m];
+                for (int m = 0; m < n; m++) s += J[i][m] * w[m] * J[j][m];
                 A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
             }
         if (chol_solve(A, e, y, 5)) return INFINITY;
-        for (int m = 0; m < n; m++) {
+        for (int m = 0; m < n; m++) {   /* a joint clipped to its limit is held there */
             double s = 0.0;
             for (int i = 0; i < 5; i++) s += J[i][m] * y[i];
-            q[m] += s;
-            if (q[m] < c->lo[m]) q[m] = c->lo[m];
-            if (q[m] > c->hi[m]) q[m] = c->hi[m];
+            q[m] += w[m] * s;
+            if (q[m] < c->lo[m]) { q[m] = c->lo[m]; w[m] = 0.0; }
+            if (q[m] > c->hi[m]) { q[m] = c->hi[m]; w[m] = 0.0; }
         }
     }
     touch_pose(c, tc, q, Tt);
-    if (pose_polish(c, Tt, q, 30)) return INFINITY;
+    if (pose_polish(c, Tt, q, 30, 1)) return INFINITY;
     double ee[6];
     error_jac(c, q, Tt, ee, NULL, 0);
     return sqrt(ee[0] * ee[0] + ee[1] * ee[1] + ee[2] * ee[2]) + sqrt(ee[3] * ee[3] + ee[4] * ee[4] + ee[5] * ee[5]);
@@ -1066,7 +1070,7 @@ static PyObject *chain_polish(ChainObject *self, PyObject *args) {
     Buf bt, bq;
     bq.ok = 0;
     if (get(T, &bt, 16, 0) || get(Q, &bq, self->c.n, 1)) { rel(&bt); rel(&bq); return NULL; }
-    int r = pose_polish(&self->c, (const double *)bt.b.buf, (double *)bq.b.buf, 12);
+    int r = pose_polish(&self->c, (const double *)bt.b.buf, (double *)bq.b.buf, 12, 0);
     rel(&bt); rel(&bq);
     return PyLong_FromLong(r);
 }
