@@ -23,6 +23,7 @@ from pointing.lang import procedure as P
 from pointing.lang import steps as S
 from pointing.lang.errors import PtrRuntimeError
 from pointing.lang.values import Trans
+from pointing.runtime import shaping as SH
 from pointing.runtime.arms.base import ArmError
 from pointing.runtime.steps_run import steps_of
 
@@ -101,10 +102,14 @@ def x_replay(session, st) -> None:
     motions = 0
     for sp in plans:
         count = 0
+        moved: dict[int, Trans] = {}     # what this step's carries have moved so far
         for c in sp.carries:
             if not c.moves:
                 continue
+            carried = (c.key, *c.riders)
             try:
+                # the taught shapes as they stand now: the part and its riders in the hand
+                SH.sync_obstacles(session, skip=carried, moved=moved)
                 motions += _carry(session, arm, carrier, sp, c, tcp_inv, m)
             except ArmError as e:
                 if carrier is not None:
@@ -118,6 +123,9 @@ def x_replay(session, st) -> None:
                     f"replay stopped in step {sp.after.name}, moving {c.path}: {e}{where}",
                     hint=_hint(e)) from None
             count += 1
+            move = c.part_to * c.part_from.inverse()
+            for k in carried:
+                moved[k] = move * moved.get(k, Trans.identity())
         missing += apply_step(session, sp.after)
         session.sync_arm()
         done.append(sp.after.name)

@@ -147,10 +147,12 @@ def after_store(session, node, ev) -> None:
 
 
 # -- obstacles -----------------------------------------------------------------------------------
-def taught_obstacles(session) -> list[tuple]:
+def taught_obstacles(session, skip=(), moved=None) -> list[tuple]:
     """The taught shapes under WORLD that are obstacles, SI: (name, kind, sizes, pose 4x4) for
     every live node with a shape that is not ``inner``, not a system node and not carried by
-    the arm."""
+    the arm.  ``replay`` says what the model does not know yet: the nodes in ``skip`` are in
+    the hand (not obstacles), and ``moved`` maps a node's id to the move (a Trans, session
+    units, world axes) that an earlier carry of the step has given it."""
     w = session.world
     m = session.metres
     out = []
@@ -159,23 +161,26 @@ def taught_obstacles(session) -> list[tuple]:
         s = node.shape
         if s is None or s.inner or node.flags & SYSTEM:
             continue
-        if w.is_ancestor(arm, node):
+        if w.is_ancestor(arm, node) or node.id in skip:
             continue
         kind, dims, dz = s.primitive(m)
-        X = w.abs_loc(node).scaled(m).matrix()
+        here = w.abs_loc(node)
+        if moved and node.id in moved:
+            here = moved[node.id] * here
+        X = here.scaled(m).matrix()
         if dz:
             X = X @ np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, dz * m], [0, 0, 0, 1.0]])
         out.append((node.pname, kind, tuple(float(x) * m for x in dims), X))
     return out
 
 
-def sync_obstacles(session) -> None:
+def sync_obstacles(session, skip=(), moved=None) -> None:
     """Tell the arm what computer-made motions, the pointer and ``hand`` actions are checked
-    against (before each of them)."""
+    against (before each of them; ``skip`` and ``moved``: see :func:`taught_obstacles`)."""
     if not session.has_arm:
         return
     mode = session.obstacles or session.arm.default_obstacles
-    shapes = taught_obstacles(session) if mode != "scene" else []
+    shapes = taught_obstacles(session, skip, moved) if mode != "scene" else []
     session.arm_call(lambda: session.arm.set_obstacles(mode, shapes))
 
 

@@ -58,6 +58,7 @@ DRAKE_TESTS = frozenset({    # the other tests that need Drake: "file.py::test_n
     "test_steps_session.py::test_replay_refuses_a_destination_inside_another_part",
     "test_steps_session.py::test_replay_of_the_memos_order_stops_at_the_table_and_keeps_the_last_step",
     "test_steps_session.py::test_replay_on_the_fr3",
+    "test_steps_session.py::test_replay_checks_its_motions_against_the_taught_shapes",
 })
 
 

@@ -205,6 +205,46 @@ def test_replay_of_the_memos_order_stops_at_the_table_and_keeps_the_last_step():
     assert "table" in e.message
 
 
+SHAPES = ("n:←bracket; shape box 3 3 0.5; n:←bolt; shape cylinder 0.25 3; "
+          "n:←beam; shape box 20 3 3; n:←world")
+
+
+def test_the_taught_obstacles_of_a_carry_leave_out_what_the_hand_holds_and_see_what_it_moved():
+    from pointing.lang.values import Trans
+    from pointing.runtime.shaping import taught_obstacles
+    r = memo_run()
+    r(SHAPES)
+    bolt, bracket = r.node("bolt"), r.node("bracket")
+    plain = {name: X for name, _, _, X in taught_obstacles(r.s)}
+    assert sorted(plain) == ["BEAM", "BOLT", "BRACKET"]
+    shift = Trans(np.eye(3), np.array([1.0, 0.0, 0.0]))        # an earlier carry: 1 in along x
+    carry = {name: X for name, _, _, X in taught_obstacles(r.s, skip=(bolt.id,),
+                                                           moved={bracket.id: shift})}
+    assert sorted(carry) == ["BEAM", "BRACKET"]                 # the bolt is in the hand
+    assert np.allclose(carry["BRACKET"][:3, 3] - plain["BRACKET"][:3, 3], [0.0254, 0, 0])
+    assert np.array_equal(carry["BEAM"], plain["BEAM"])
+
+
+@pytest.mark.parametrize("mode", ["taught", "both"])
+def test_replay_checks_its_motions_against_the_taught_shapes(mode):
+    # the shapes as taught: the part carried and the part it goes into are not in its way
+    r = _replay_run()
+    r(SHAPES + f"; set obstacles {mode}")
+    r("step start; " + MOUNTED + "; step mounted; " + BOLTED + "; step bolted")
+    r("replay")
+    assert r.output[-1].startswith("replay START → BOLTED on Stanford arm (simulated): 2 steps")
+    # a beam taught far too big stands in every path: the first motion is refused
+    r2 = _replay_run()
+    r2(SHAPES + f"; n:←beam; shape box 200 200 100; n:←world; set obstacles {mode}")
+    r2("step start; " + MOUNTED + "; step mounted")
+    e = r2.fails("replay")
+    assert e.message.startswith("replay stopped in step MOUNTED, moving BEAM.BRACKET: the hand "
+                                "to BRACKET's approach: the path would collide: BEAM with")
+    assert "the world is left at step START (where it started)" in e.message
+    r2("set obstacles scene; replay")          # the scene has no such beam
+    assert r2.output[-1].startswith("replay START → MOUNTED on Stanford arm (simulated): 1 step")
+
+
 def test_replay_on_the_fr3():
     r = _replay_run("fr3")
     r("step start; @bolt←t 0 180 0 30 40 5; step moved")

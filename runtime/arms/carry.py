@@ -9,7 +9,8 @@ geometry off its place and onto the flange, so that it moves with the arm and is
 collisions on the way like the arm's own links; putting it down leaves it, anchored, where the
 hand put it.  While a part is fetched and carried the arm does not collide with it (the
 fingers close round it), and the part does not collide with the parts it is put into
-(:meth:`SimCarrier.allow`: a bore is a hole the scene's boxes do not cut); a part put down
+(:meth:`SimCarrier.allow`: a bore is a hole the scene's boxes, and the taught shapes, do not
+cut); a part put down
 does not collide with what stands still.
 
 It works on the workcell's Drake contexts, as ``set obstacles`` does: every change is made in
@@ -146,12 +147,19 @@ class SimCarrier:
         self._exclude(lambda r: self._arm_ids(), lambda r: part.ids[r])
 
     def allow(self, model: str) -> None:
-        """The part carried may go into ``model`` (the part it is put into)."""
+        """The part carried may go into ``model`` (the part it is put into): the scene's model
+        of it, and the shape taught for the part of that name (``set obstacles``)."""
         held = self.held
-        if held is None or model == held.model or not self.has(model):
+        if held is None or model == held.model:
             return
-        other = self._part(model)
-        self._exclude(lambda r: held.ids[r], lambda r: other.ids[r])
+        arm = self.arm
+        taught = getattr(arm, "_taught", {})
+        self._exclude(lambda r: held.ids[r],
+                      lambda r: [g for root, g in getattr(arm, "_taught_ids", ())
+                                 if root is r and taught[g].lower() == model])
+        if self.has(model):
+            other = self._part(model)
+            self._exclude(lambda r: held.ids[r], lambda r: other.ids[r])
 
     def rest(self) -> None:
         """The part carried is being put down: it may rest on the scenery (the table), which

@@ -281,7 +281,7 @@ class Motion:
             if self._taught:    # things that stand still never collide with each other
                 for root in (self._context, self._work):
                     ctx = sg.GetMyMutableContextFromRoot(root)
-                    still = GeometrySet(self._scene_geometries()
+                    still = GeometrySet(self._scene_geometries(root)
                                         + [g for r, g in self._taught_ids if r is root])
                     sg.collision_filter_manager(ctx).Apply(
                         CollisionFilterDeclaration().ExcludeWithin(still))
@@ -297,10 +297,10 @@ class Motion:
             return
         sg = self._scene_graph
         if want:
-            scene = GeometrySet(self._scene_geometries())
             arm = GeometrySet(self._arm_geometries())
             self._scene_filter = []
             for root in (self._context, self._work):
+                scene = GeometrySet(self._scene_geometries(root))
                 manager = sg.collision_filter_manager(sg.GetMyMutableContextFromRoot(root))
                 fid = manager.ApplyTransient(CollisionFilterDeclaration().ExcludeBetween(arm, scene))
                 self._scene_filter.append((root, fid))
@@ -318,9 +318,13 @@ class Motion:
             out += list(plant.GetCollisionGeometriesForBody(plant.get_body(b)))
         return out
 
-    def _scene_geometries(self) -> list:
+    def _scene_geometries(self, root) -> list:
+        """The proximity geometry of ``root``'s context that is neither the arm's nor taught
+        (the context's own: replay's gripper moves a part's geometry in the contexts only)."""
         from pydrake.geometry import Role
-        inspector = self._scene_graph.model_inspector()
+        plant = self._plant
+        inspector = plant.get_geometry_query_input_port().Eval(
+            plant.GetMyContextFromRoot(root)).inspector()
         arm = set(self._arm_geometries())
         return [g for g in inspector.GetAllGeometryIds(Role.kProximity)
                 if g not in arm and g not in self._taught]
