@@ -402,3 +402,27 @@ def test_quit_on_the_page_asks_first_when_there_are_unsaved_changes(tmp_path):
     finally:
         s.close()
     assert "new plate\n" in (tmp_path / "j.ptr").read_text()
+
+
+def test_help_on_the_page_says_the_view_is_on_the_page_not_meshcats_own_address():
+    from concurrent.futures import ThreadPoolExecutor
+    from pointing.runtime.repl.core import ReplCore
+    from pointing.runtime.repl.help import help_text
+    from pointing.runtime.session import Session
+    from pointing.runtime.web.pendant import Pendant
+    meshcat = "http://127.0.0.1:7000"
+    assert f"The 3-D view is at {meshcat}" in help_text(view_url=meshcat)   # the terminal's
+    session = Session(arm=None)
+    session.view_url = meshcat
+    loop = asyncio.new_event_loop()
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            pendant = Pendant(ReplCore(session), pool, loop)
+            assert pendant._command("help", "") is False
+            loop.run_until_complete(asyncio.sleep(0))
+    finally:
+        loop.close()
+    text = "\n".join(line for _, line in pendant.log)
+    assert text.startswith("Commands (help WORD tells more")
+    assert "shown on this page (3-D VIEW); on its own it is at /view/ of this server" in text
+    assert meshcat not in text

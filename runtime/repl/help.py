@@ -7,12 +7,18 @@ from pointing.lang.spelling import did_you_mean
 __all__ = ["help_text"]
 
 
-def help_text(word: str = "", table=None, view_url: str | None = None) -> str:
-    """``help`` (the list; with the 3-D view's address if there is one) or ``help WORD``."""
+def help_text(word: str = "", table=None, view_url: str | None = None,
+              on_page: bool = False) -> str:
+    """``help`` (the list; with the 3-D view's address if there is one) or ``help WORD``.
+    ``on_page``: asked on ``ptr serve``'s page, which shows the view itself (Meshcat's own
+    address is of the computer the session runs on, not the tablet's)."""
     if not word:
         lines = ["Commands (help WORD tells more; help keys lists the keys):"]
         lines += [f"  {HELP[t][0]}" for t in HELP]
-        if view_url:
+        if view_url and on_page:
+            lines.append("The 3-D view is shown on this page (3-D VIEW); on its own it is at "
+                         "/view/ of this server, with the same token.")
+        elif view_url:
             lines.append(f"The 3-D view is at {view_url} (open it in a browser on this computer).")
         return "\n".join(lines)
     key = word.lower()

@@ -280,7 +280,7 @@ class Pendant(Front):
     def _command(self, name: str, arg: str) -> bool:
         s = self.core.session
         if name == "help":
-            self._out(help_text(arg, s.table, view_url=s.view_url))
+            self._out(help_text(arg, s.table, view_url=s.view_url, on_page=True))
             return False
         if s.dirty:
             self._ask({"kind": "quit", "text": "Unsaved changes since the last save (the journal "
