@@ -621,9 +621,9 @@ static int touch_min(const Chain *c, const TouchCost *tc, const double *start, d
     return -1;
 }
 
-/* DrakeIK.polish on the chain: weighted minimum-norm Newton steps onto the pose Tt (4x4),
- * joints clipped to the limits, until the position and angle errors are both below 1e-12
- * (at most `iters` steps); with `hold`, a joint once clipped is held at its limit after.
+/* DrakeIK.polish's steps on the chain: weighted minimum-norm Newton steps onto the pose Tt
+ * (4x4), joints clipped to the limits, until the position and angle errors are both below
+ * 1e-12 (at most `iters` steps); with `hold`, a joint once clipped is held at its limit after.
  * Returns 0, or -1 if a step could not be solved. */
 static int pose_polish(const Chain *c, const double *Tt, double *q, int iters, int hold) {
     int n = c->n;
@@ -1063,21 +1063,7 @@ static PyObject *chain_touch_near(ChainObject *self, PyObject *args) {
     return PyFloat_FromDouble(r);
 }
 
-/* polish(target, q) -> 0 or -1: DrakeIK.polish's steps on the chain, q in place */
-static PyObject *chain_polish(ChainObject *self, PyObject *args) {
-    PyObject *T, *Q;
-    if (!PyArg_ParseTuple(args, "OO", &T, &Q)) return NULL;
-    Buf bt, bq;
-    bq.ok = 0;
-    if (get(T, &bt, 16, 0) || get(Q, &bq, self->c.n, 1)) { rel(&bt); rel(&bq); return NULL; }
-    int r = pose_polish(&self->c, (const double *)bt.b.buf, (double *)bq.b.buf, 12, 0);
-    rel(&bt); rel(&bq);
-    return PyLong_FromLong(r);
-}
-
 static PyMethodDef chain_methods[] = {
-    {"polish", (PyCFunction)chain_polish, METH_VARARGS,
-     "polish(target, q) -> 0 or -1: weighted minimum-norm Newton steps to target, q in place"},
     {"touch_min", (PyCFunction)chain_touch_min, METH_VARARGS,
      "touch_min(point, d, offset, k, seed, start, out[, maxstep, steps]) -> (steps or -1, the task's cost)"},
     {"touch_near", (PyCFunction)chain_touch_near, METH_VARARGS,

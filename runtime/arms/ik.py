@@ -64,9 +64,8 @@ class DrakeIK:
             self._options.SetOption(sid, "Major feasibility tolerance", SNOPT_TOL)
             self._options.SetOption(sid, "Major optimality tolerance", SNOPT_TOL)
         self._ctx = plant.CreateDefaultContext()
-        #: The arm's compiled chain (runtime/arms/_chainik.c), if it has one: the touches'
-        #: polish runs on it, and the person asks it where the pointer's shaft goes
-        #: (runtime/arms/touch_any.py).
+        #: The arm's compiled chain (runtime/arms/_chainik.c), if it has one: the person's
+        #: touches ask it where the pointer's shaft goes (runtime/arms/touch_any.py).
         self.chain = None
 
     # --- the plant's kinematics -----------------------------------------------------------
@@ -97,6 +96,7 @@ class DrakeIK:
         """Newton steps (weighted minimum norm) to the exact pose; None if they do not get
         there inside the limits."""
         winv = 1.0 / self.weights ** 2
+        tiny = 1e-14 * np.eye(6)
         for _ in range(12):
             eo, ep = pose_error(self.fk(q), target)
             if np.linalg.norm(ep) < AIM and np.linalg.norm(eo) < AIM:
@@ -104,7 +104,7 @@ class DrakeIK:
             J = self._jacobian(q)
             JW = J * winv
             try:
-                dq = JW.T @ np.linalg.solve(JW @ J.T + 1e-14 * np.eye(6), np.r_[eo, ep])
+                dq = JW.T @ np.linalg.solve(JW @ J.T + tiny, np.concatenate((eo, ep)))
             except np.linalg.LinAlgError:
                 return None
             q = q + dq
@@ -115,21 +115,6 @@ class DrakeIK:
                 return None
             q = np.clip(q, self.lower, self.upper)
         ep, eo = self.errors(q, target)
-        if ep > IK_POS_TOL / 10 or eo > IK_ROT_TOL / 10:
-            return None
-        return q
-
-    def polish_touch(self, q: np.ndarray, target: np.ndarray) -> np.ndarray | None:
-        """:meth:`polish` (inside the limits) on the compiled chain if there is one: the same
-        steps (the chain's FK is the plant's to about 1e-15), about 30 µs instead of 500."""
-        c = self.chain
-        if c is None:
-            return self.polish(q, target)
-        q = np.array(q, float)
-        target = np.ascontiguousarray(target, float)
-        if c.polish(target, q) != 0:
-            return None
-        ep, eo = c.errors(q, target)
         if ep > IK_POS_TOL / 10 or eo > IK_ROT_TOL / 10:
             return None
         return q
@@ -221,7 +206,7 @@ class DrakeIK:
             target = np.eye(4)
             target[:3, :3] = Rm
             target[:3, 3] = point - Rm @ offset
-            polished = self.polish_touch(q, target)
+            polished = self.polish(q, target)
             if polished is not None and self.verified(polished, target):
                 return polished
         return None
