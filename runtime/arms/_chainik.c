@@ -1063,7 +1063,29 @@ static PyObject *chain_touch_near(ChainObject *self, PyObject *args) {
     return PyFloat_FromDouble(r);
 }
 
+/* reach(out3) -> r: the first joint's origin (world) into out, and r, a bound on how far the
+ * flange's origin can be from it (the lengths of the links after it, the flange's offset, and
+ * each prismatic joint's longest travel): no configuration puts the flange farther. */
+static PyObject *chain_reach(ChainObject *self, PyObject *args) {
+    PyObject *O;
+    if (!PyArg_ParseTuple(args, "O", &O)) return NULL;
+    Buf bo;
+    if (get(O, &bo, 3, 1)) { rel(&bo); return NULL; }
+    const Chain *c = &self->c;
+    double *o = (double *)bo.b.buf, r = 0.0;
+    memcpy(o, c->p[0], 3 * sizeof(double));
+    for (int i = 0; i < c->n; i++) {
+        if (i > 0) r += sqrt(c->p[i][0] * c->p[i][0] + c->p[i][1] * c->p[i][1] + c->p[i][2] * c->p[i][2]);
+        if (c->prismatic[i]) r += fmax(fabs(c->lo[i]), fabs(c->hi[i]));
+    }
+    r += sqrt(c->Fp[0] * c->Fp[0] + c->Fp[1] * c->Fp[1] + c->Fp[2] * c->Fp[2]);
+    rel(&bo);
+    return PyFloat_FromDouble(r);
+}
+
 static PyMethodDef chain_methods[] = {
+    {"reach", (PyCFunction)chain_reach, METH_VARARGS,
+     "reach(out3) -> r: the first joint's origin into out; the flange is never farther from it"},
     {"touch_min", (PyCFunction)chain_touch_min, METH_VARARGS,
      "touch_min(point, d, offset, k, seed, start, out[, maxstep, steps]) -> (steps or -1, the task's cost)"},
     {"touch_near", (PyCFunction)chain_touch_near, METH_VARARGS,

@@ -11,7 +11,7 @@ import numpy as np
 from pointing.runtime.arms.base import ArmError, as_vector
 from pointing.runtime.arms.shaft import TIP_FREE
 from pointing.runtime.arms.touch import _same_shaft, stanford_touch
-from pointing.runtime.arms.touch_any import shaft_blocked
+from pointing.runtime.arms.touch_any import out_of_reach, shaft_blocked
 
 
 class Person:
@@ -99,9 +99,12 @@ class Person:
         blocked: list[tuple[str, str]] = []
         for d in directions:
             if not self._stanford:
-                if passed is not None and shaft_blocked(self, point, d, offset):
-                    passed.append(d)
-                    continue
+                if passed is not None:
+                    if out_of_reach(self, point, d, offset):
+                        continue            # (the optimiser would find nothing)
+                    if shaft_blocked(self, point, d, offset):
+                        passed.append(d)
+                        continue
                 q = self._ik.solve_touch(point, d, offset, self._q)
                 if q is None:
                     continue

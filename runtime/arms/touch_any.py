@@ -20,6 +20,11 @@ taught shape), so does the shaft at the optimiser's answer (whose tip and direct
 optimiser, and is now passed over before it.  Which joints a touch finds is unchanged, to the
 last bit.  Only when every direction fails does the person's loop run again without this, so
 that the error (out of reach, or which parts collide) is the one it always was.
+
+A direction along which the flange would have to be farther from the arm's first joint than any
+configuration puts it (the straight pointer's flange is at the point less the pointer along the
+direction; the chain's ``reach`` bounds that distance by the lengths of its links) is passed
+over too: there the optimiser finds nothing, which changes nothing in the loop.
 """
 from __future__ import annotations
 
@@ -56,6 +61,19 @@ def _shaft_in(arm, depth: float) -> bool:
         if body is None or body.model_instance() != arm._arm:
             return True
     return False
+
+
+def out_of_reach(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
+    """Whether no configuration holds the straight pointer's tip (``offset``) at ``point``
+    along ``d``: its flange would be beyond the chain's reach (with 1e-6 m to spare)."""
+    ik = arm._ik
+    reach = ik.__dict__.get("_reach")
+    if reach is None:
+        origin = np.empty(3)
+        reach = ik._reach = (origin, ik.chain.reach(origin))
+    origin, r = reach
+    flange = point - float(np.linalg.norm(offset)) * d
+    return float(np.linalg.norm(flange - origin)) > r + 1e-6
 
 
 def shaft_blocked(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
