@@ -174,15 +174,22 @@ class DrakeIK:
         length = float(np.linalg.norm(offset))
         u = offset / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
 
-        # One program for the direction: the task's costs and the pull to the seed, which the
-        # second optimisation takes out (and the next start puts back): the same programs, cost
-        # for cost in the same order, as building each anew, without building them.
-        ik = self._IK(self.plant, with_joint_limits=True)
-        ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3))
-        ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0)
-        prog, qv = ik.get_mutable_prog(), ik.q()
+        # One program for every touch: this touch's costs replace the last one's, and the
+        # second optimisation takes the pull to the seed out (the next start puts it back):
+        # the same programs, cost for cost in the same order, as building each anew.
+        made = self.__dict__.get("_touch_prog")
+        if made is None:
+            ik = self._IK(self.plant, with_joint_limits=True)
+            made = self._touch_prog = [ik, ik.get_mutable_prog(), ik.q(), ()]
+        ik, prog, qv, old = made
+        for binding in old:
+            prog.RemoveCost(binding)
+        made[3] = ()
+        costs = (ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3)),
+                 ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0))
         pull = prog.AddQuadraticErrorCost(2.0 * SEED_WEIGHT * np.diag(self.weights ** 2), seed,
                                           qv)
+        made[3] = costs + (pull,)
 
         def solve(start):
             prog.SetInitialGuess(qv, start)
