@@ -470,13 +470,14 @@ static PyObject *py_fr3_nearest(PyObject *mod, PyObject *args) {
     return sol;
 }
 
-/* --- The touch's first optimisation, exactly (runtime/arms/touch_any.py) -----------------
+/* --- Touches (runtime/arms/touch_any.py) -------------------------------------------------
  * DrakeIK.solve_touch's first SNOPT program, cost for cost: Drake's PositionCost
  * |t(q) − P|² (the point `off` of the flange at P), AngleBetweenVectorsCost 1 − (R(q)u)·d,
  * and the QuadraticErrorCost Σ k_j (q_j − s_j)² pulling to the seed s, inside the joint
- * limits.  Its local minimum is found by a projected Newton iteration on the exact Hessian
- * (the chain's second derivatives), so that the touch's next steps start where SNOPT's first
- * program ends (to its tolerance). */
+ * limits.  touch_min finds a local minimum by a projected Newton iteration on the exact
+ * Hessian (the chain's second derivatives); touch_near goes from there onto an exact touch
+ * (the tip at P, the pointer along d), which shows where the pointer's shaft is.  (SNOPT's own
+ * path may end in another local minimum: the touch's joints stay SNOPT's.) */
 typedef struct { double P[3], d[3], off[3], u[3], k[MAXJ], s[MAXJ]; } TouchCost;
 
 static void cross3(const double *a, const double *b, double *c) {
@@ -674,8 +675,8 @@ static void touch_pose(const Chain *c, const TouchCost *tc, const double *q, dou
     Tt[12] = Tt[13] = Tt[14] = 0.0; Tt[15] = 1.0;
 }
 
-/* An exact touch near q1, without SNOPT (runtime/arms/touch_any.py's estimate of where the
- * touch's second program and polish lead): Gauss-Newton minimum-norm steps onto the task
+/* An exact touch near q1, without SNOPT (any one shows where the straight pointer's shaft is:
+ * runtime/arms/touch_any.py): Gauss-Newton minimum-norm steps onto the task
  * (the tip at P, the pointer along d: 5 rows), then the polish onto the pose whose shaft is
  * turned onto d; a joint that reaches a limit is held there.  Returns the pose error left
  * (m + rad), INFINITY if a step failed. */

@@ -6,7 +6,7 @@ position and the pointer's direction pulled to the current joints, then on the t
 a Newton polish), direction by direction (straight down, then tilted), the first whose joints
 collide with nothing: that answer is what SNOPT's path from the current joints leads to, and
 nothing cheaper finds the same one (the compiled minimum of the same first program lands in
-another of its local minima from about one start in six; see docs/benchmarks.md).
+another of its local minima about one time in four: bench/README.md).
 
 What is cheaper is passing over a direction whose every way of holding the pointer collides.
 When the pointer's shaft lies on the line from the flange's origin to the tip (the straight
