@@ -426,3 +426,38 @@ def test_help_on_the_page_says_the_view_is_on_the_page_not_meshcats_own_address(
     assert text.startswith("Commands (help WORD tells more")
     assert "shown on this page (3-D VIEW); on its own it is at /view/ of this server" in text
     assert meshcat not in text
+
+
+def test_a_watcher_sees_the_quit_question_and_cannot_answer_it(tmp_path):
+    s = Served("--no-arm", "--journal", str(tmp_path / "j.ptr"), cwd=tmp_path)
+    try:
+        async def steps(ws_a, recv_a):
+            import aiohttp
+            await recv_a("hello")
+            async with aiohttp.ClientSession() as http:
+                async with http.ws_connect(f"{s.base}/ws?token={s.token}",
+                                           headers={"Origin": s.base}) as ws_b:
+                    async def recv_b(kind):
+                        while True:
+                            msg = json.loads((await asyncio.wait_for(ws_b.receive(), 60)).data)
+                            if msg["type"] == kind:
+                                return msg
+                    assert not (await recv_b("hello"))["control"]
+                    await ws_a.send_json({"type": "run", "text": "new plate"})
+                    await ws_a.send_json({"type": "run", "text": "quit"})
+                    q = (await recv_b("question"))["question"]     # the watcher sees it too
+                    assert q["kind"] == "quit" and "Unsaved changes" in q["text"]
+                    await ws_b.send_json({"type": "answer", "go": True})
+                    assert "this page watches" in (await recv_b("refused"))["why"]
+                    await ws_a.send_json({"type": "answer", "go": False})
+                    assert (await recv_b("question"))["question"] is None   # gone on both
+                    while not any(line[1] == "(staying)" for line in (await recv_b("log"))["lines"]):
+                        pass
+                    await ws_a.send_json({"type": "run", "text": "print 7"})   # still running
+                    while not any(line[1] == "7" for line in (await recv_a("log"))["lines"]):
+                        pass
+            return True
+        assert ws_session(s, steps)
+        assert s.proc.poll() is None           # the watcher's "go" did not end the session
+    finally:
+        s.close()
