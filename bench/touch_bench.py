@@ -73,10 +73,8 @@ SAME = 500
 def former_solve_touch(ik, point, direction, offset, seed, restarts=2, jitter=None,
                        options=None):
     """``DrakeIK.solve_touch`` before runtime/arms/touch_any.py: a new program for each
-    optimisation, numpy's polish on the plant; ``jitter`` (a generator) moves each start by
-    N(0, 1e-9), ``options`` replaces SNOPT's."""
-    from pointing.runtime.kinematics import rot_between
-
+    optimisation (the same polish); ``jitter`` (a generator) moves each start by N(0, 1e-9),
+    ``options`` replaces SNOPT's."""
     u = offset / np.linalg.norm(offset)
 
     def task(k):
@@ -96,13 +94,8 @@ def former_solve_touch(ik, point, direction, offset, seed, restarts=2, jitter=No
             q = ik._optimise(task, q, None, True)
             if q is None:
                 continue
-            T = ik.fk(q)
-            Rm = rot_between(T[:3, :3] @ u, direction) @ T[:3, :3]
-            target = np.eye(4)
-            target[:3, :3] = Rm
-            target[:3, 3] = point - Rm @ offset
-            polished = ik.polish(q, target)
-            if polished is not None and ik.verified(polished, target):
+            polished = ik.polish_touch(q, point, direction, offset, u)
+            if polished is not None:
                 return polished
         return None
     finally:

@@ -568,7 +568,7 @@ static int chol_n(double (*A)[MAXJ], double lam, const double *b, double *y, int
  * the Hessian shifted until positive definite where it is not, a backtracking line search
  * along the clipped path.  Returns the steps taken, or -1 if it did not settle. */
 static int touch_min(const Chain *c, const TouchCost *tc, const double *start, double *q,
-                     double *task, double maxstep, int steps) {
+                     double *task, int steps) {
     int n = c->n;
     double g[MAXJ], H[MAXJ][MAXJ], Hf[MAXJ][MAXJ], gf[MAXJ], y[MAXJ], dq[MAXJ], qn[MAXJ];
     int idx[MAXJ];
@@ -593,10 +593,7 @@ static int touch_min(const Chain *c, const TouchCost *tc, const double *start, d
             if (lam > 1e8) return -1;
         }
         for (int j = 0; j < n; j++) dq[j] = 0.0;
-        double big = 0.0;
-        for (int a = 0; a < m; a++) { dq[idx[a]] = y[a]; if (fabs(y[a]) > big) big = fabs(y[a]); }
-        if (big > maxstep)
-            for (int j = 0; j < n; j++) dq[j] *= maxstep / big;
+        for (int a = 0; a < m; a++) dq[idx[a]] = y[a];
         double alpha = 1.0, fn = f, tn = 0.0;
         int ok = 0, moved = 0;
         for (int ls = 0; ls < 40; ls++) {
@@ -1035,17 +1032,15 @@ static int touch_cost(const Chain *c, PyObject *Pt, PyObject *D, PyObject *Of, P
 /* touch_min(point, d, offset, k, seed, start, out) -> (steps or -1, the task's cost at out) */
 static PyObject *chain_touch_min(ChainObject *self, PyObject *args) {
     PyObject *Pt, *D, *Of, *K, *S, *St, *O;
-    double maxstep = INFINITY;
     int steps = TOUCH_STEPS;
-    if (!PyArg_ParseTuple(args, "OOOOOOO|di", &Pt, &D, &Of, &K, &S, &St, &O, &maxstep, &steps))
-        return NULL;
+    if (!PyArg_ParseTuple(args, "OOOOOOO|i", &Pt, &D, &Of, &K, &S, &St, &O, &steps)) return NULL;
     TouchCost tc;
     if (touch_cost(&self->c, Pt, D, Of, K, S, &tc)) return NULL;
     Buf bs, bo;
     bo.ok = 0;
     if (get(St, &bs, self->c.n, 0) || get(O, &bo, self->c.n, 1)) { rel(&bs); rel(&bo); return NULL; }
     double task = INFINITY;
-    int r = touch_min(&self->c, &tc, (const double *)bs.b.buf, (double *)bo.b.buf, &task, maxstep, steps);
+    int r = touch_min(&self->c, &tc, (const double *)bs.b.buf, (double *)bo.b.buf, &task, steps);
     rel(&bs); rel(&bo);
     return Py_BuildValue("(id)", r, task);
 }
@@ -1088,7 +1083,7 @@ static PyMethodDef chain_methods[] = {
     {"reach", (PyCFunction)chain_reach, METH_VARARGS,
      "reach(out3) -> r: the first joint's origin into out; the flange is never farther from it"},
     {"touch_min", (PyCFunction)chain_touch_min, METH_VARARGS,
-     "touch_min(point, d, offset, k, seed, start, out[, maxstep, steps]) -> (steps or -1, the task's cost)"},
+     "touch_min(point, d, offset, k, seed, start, out[, steps]) -> (steps or -1, the task's cost)"},
     {"touch_near", (PyCFunction)chain_touch_near, METH_VARARGS,
      "touch_near(point, d, offset, q1, out) -> the error left at out"},
     {"restarts", (PyCFunction)chain_restarts, METH_VARARGS,

@@ -207,13 +207,18 @@ class DrakeIK:
                 prog.AddCost(pull)
             if q is None:
                 continue
-            # The exact pose nearest the optimum: the shaft turned onto the direction.
-            T = self.fk(q)
-            Rm = rot_between(T[:3, :3] @ u, direction) @ T[:3, :3]
-            target = np.eye(4)
-            target[:3, :3] = Rm
-            target[:3, 3] = point - Rm @ offset
-            polished = self.polish(q, target)
-            if polished is not None and self.verified(polished, target):
+            polished = self.polish_touch(q, point, direction, offset, u)
+            if polished is not None:
                 return polished
         return None
+
+    def polish_touch(self, q, point, direction, offset, u) -> np.ndarray | None:
+        """The exact touch nearest ``q`` (the shaft turned onto the direction, the tip at the
+        point), polished and verified; None if the polish does not get there."""
+        T = self.fk(q)
+        Rm = rot_between(T[:3, :3] @ u, direction) @ T[:3, :3]
+        target = np.eye(4)
+        target[:3, :3] = Rm
+        target[:3, 3] = point - Rm @ offset
+        polished = self.polish(q, target)
+        return polished if polished is not None and self.verified(polished, target) else None

@@ -35,9 +35,10 @@ def _same_shaft(arm, offset) -> bool:
         float(np.linalg.norm(root)) * float(np.linalg.norm(offset)) + 1e-30)
 
 
-def _shaft_blocked(arm) -> bool:
+def _shaft_blocked(arm, depth: float | None = None) -> bool:
     """Whether the pointer's shaft, at the joints last set in the arm's query context,
-    collides with something that is not on the arm (the scene, a taught shape)."""
+    collides with something that is not on the arm (the scene, a taught shape); with
+    ``depth``, goes more than that into it."""
     query = arm._query()
     try:
         pairs = query.ComputePointPairPenetration()
@@ -46,7 +47,7 @@ def _shaft_blocked(arm) -> bool:
     inspector = query.inspector()
     plant, shaft = arm._plant, arm._shaft_id
     for p in pairs:
-        if shaft not in (p.id_A, p.id_B):
+        if shaft not in (p.id_A, p.id_B) or (depth is not None and not p.depth > depth):
             continue
         other = p.id_B if p.id_A == shaft else p.id_A
         body = plant.GetBodyFromFrameId(inspector.GetFrameId(other))

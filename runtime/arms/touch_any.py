@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from pointing.runtime.arms.ik import SEED_WEIGHT
+from pointing.runtime.arms.touch import _shaft_blocked
 
 #: How far (m) the shaft must go into something for the direction to be passed over: far more
 #: than the shaft moves between two configurations that hold the tip within the IK's
@@ -41,26 +42,6 @@ EXACT = 1e-10
 #: Newton steps towards the first program's minimum before the Gauss-Newton steps onto the
 #: pose (any configuration holding the tip there will do: this only brings it near).
 STEPS = 40
-
-
-def _shaft_in(arm, depth: float) -> bool:
-    """Whether the pointer's shaft, at the joints last set in the arm's query context, goes
-    more than ``depth`` into something that is not on the arm."""
-    query = arm._query()
-    try:
-        pairs = query.ComputePointPairPenetration()
-    except Exception:   # a shape pair without penetration support: no shortcut
-        return False
-    inspector = query.inspector()
-    plant, shaft = arm._plant, arm._shaft_id
-    for p in pairs:
-        if shaft not in (p.id_A, p.id_B) or not p.depth > depth:
-            continue
-        other = p.id_B if p.id_A == shaft else p.id_A
-        body = plant.GetBodyFromFrameId(inspector.GetFrameId(other))
-        if body is None or body.model_instance() != arm._arm:
-            return True
-    return False
 
 
 def out_of_reach(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
@@ -90,8 +71,8 @@ def shaft_blocked(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> 
     q0 = f(arm._q, float)
     pull = f(2.0 * SEED_WEIGHT * ik.weights ** 2, float)
     q1, q = np.empty(len(q0)), np.empty(len(q0))
-    c.touch_min(point, d, offset, pull, q0, q0, q1, np.inf, STEPS)
+    c.touch_min(point, d, offset, pull, q0, q0, q1, STEPS)
     if not c.touch_near(point, d, offset, q1, q) < EXACT:
         return False
     arm._plant.SetPositions(arm._work_plant, arm._arm, q)
-    return _shaft_in(arm, DEPTH)
+    return _shaft_blocked(arm, DEPTH)
