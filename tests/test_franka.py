@@ -709,7 +709,8 @@ def test_a_robot_frozen_mid_motion_fails_the_motion_and_the_reconnect_within_bou
     try:
         arm, target = _arm_and_a_target_3_cm_away(sim, model)
         plan = arm.plan_to_pose(target)
-        monkeypatch.setattr(arm, "_robot", _FreezesOnMove(arm._robot, sim))
+        # (set plainly: monkeypatch would keep the real Robot, and so its connection, alive)
+        arm._robot = _FreezesOnMove(arm._robot, sim)
         safety = threading.Timer(90.0, sim.thaw)   # without the bounds this would last for good
         safety.start()
         t = time.monotonic()
@@ -722,7 +723,19 @@ def test_a_robot_frozen_mid_motion_fails_the_motion_and_the_reconnect_within_bou
         with pytest.raises(ArmError) as e:
             arm.hand_guide(lambda: None)
         assert "did not answer within 3 s" in str(e.value) and safety.is_alive()
+        assert "the connection lost in mid-motion is still held" in str(e.value)
         assert not arm.connected
+        # Thawed: no new connection is tried while the lost one is held (the robot would not
+        # answer it). franky lets go of it at once in most runs and the next command
+        # reconnects; in some it never does (its Robot's destructor waits), which is said.
+        safety.cancel()
+        sim.thaw()
+        try:
+            q = arm.hand_guide(lambda: None)
+        except ArmError as e2:
+            assert "the connection lost in mid-motion is still held" in str(e2), str(e2)
+        else:
+            assert arm.connected and np.max(np.abs(q - sim.q)) < TRACK
     finally:
         safety.cancel()
         sim.thaw()

@@ -154,6 +154,7 @@ class FrankaArm(Manipulator):
         self.realtime = (not loop) if realtime is None else bool(realtime)
         self.speed = 0.1
         self._robot = None
+        self._letting_go: threading.Thread | None = None   # the lost link's, while it lasts
         self._lost: str | None = None   # why the link is down, while it is
         self._stop_requested = threading.Event()
         self._moving = False
@@ -166,6 +167,7 @@ class FrankaArm(Manipulator):
     def _connect(self) -> None:
         f = self._franky
         config = f.RealtimeConfig.Enforce if self.realtime else f.RealtimeConfig.Ignore
+        self._wait_let_go()
         try:
             self._robot = self._within(CONNECT_WAIT, "connect",
                                        lambda: f.Robot(self.address, realtime_config=config))
@@ -185,6 +187,30 @@ class FrankaArm(Manipulator):
                            "switched on, its joints unlocked and FCI activated in Desk, and is "
                            "the address right?", "connection") from None
         self._lost = None
+
+    def _wait_let_go(self) -> None:
+        """Before a new connection: the old one let go of (:func:`_let_go`: a lost motion's stop
+        still waiting for the robot to answer holds its connection, and the robot takes one
+        client at a time; a new one made meanwhile was never answered), waited for at most
+        CONNECT_WAIT s, Ctrl-C ending the wait."""
+        old = self._letting_go
+        if old is None:
+            return
+        end = time.monotonic() + CONNECT_WAIT
+        try:
+            while old.is_alive() and time.monotonic() < end:
+                old.join(POLL)
+        except KeyboardInterrupt:
+            raise ArmError(f"Ctrl-C: stopped connecting to the FR3 at {self.address}; the next "
+                           "command tries again", "connection") from None
+        if old.is_alive():
+            raise ArmError(f"cannot connect to the FR3 at {self.address}: the FR3 at "
+                           f"{self.address} did not answer within {CONNECT_WAIT:g} s, and the "
+                           "connection lost in mid-motion is still held (its stop unanswered, "
+                           "or franky not letting go of it), while the robot takes one client "
+                           "at a time; the next command tries again; if this goes on, save, "
+                           "end the session and start it again", "connection")
+        self._letting_go = None
 
     def _within(self, seconds: float, what: str, call):
         """``call()`` (a franky call that may block for good on a robot that stops answering)
@@ -229,7 +255,7 @@ class FrankaArm(Manipulator):
     def _lose(self, e: BaseException) -> ArmError:
         """Mark the link as down; the ArmError to raise."""
         self._lost = _text(e)
-        _let_go(self._robot, stop=self._moving)
+        self._letting_go = _let_go(self._robot, stop=self._moving) or self._letting_go
         self._robot = None
         return ArmError(f"lost the connection to the FR3 at {self.address} ({self._lost}); ARM "
                         f"shows where the robot was last seen (flange at "
@@ -627,7 +653,7 @@ class FrankaArm(Manipulator):
 
     def close(self) -> None:
         """Disconnect (the robot stays where it is, holding its position)."""
-        _let_go(self._robot, stop=self._moving)
+        self._letting_go = _let_go(self._robot, stop=self._moving) or self._letting_go
         self._robot = None
         self._lost = "closed"
 
@@ -639,13 +665,14 @@ def _quietly(call) -> None:
         pass
 
 
-def _let_go(robot, stop: bool = False) -> None:
+def _let_go(robot, stop: bool = False) -> threading.Thread | None:
     """Drop a franky Robot without waiting for it.  With ``stop`` (a motion may be running), on
     a thread of its own it is stopped first, which returns once no motion holds it (at once, or
     when a robot that stopped answering answers again), and dropped there: its connection
-    closes then, and the session never waits on a robot that may never answer."""
+    closes then, and the session never waits on a robot that may never answer.  That thread,
+    if there is one (a reconnect waits for it)."""
     if robot is None or not stop:
-        return
+        return None
     box = [robot]
     del robot
 
@@ -653,7 +680,9 @@ def _let_go(robot, stop: bool = False) -> None:
         r = box.pop()
         _quietly(r.stop)
         del r
-    threading.Thread(target=run, name="ptr-franka-let-go", daemon=True).start()
+    t = threading.Thread(target=run, name="ptr-franka-let-go", daemon=True)
+    t.start()
+    return t
 
 
 def _robot_seconds(state) -> float | None:
