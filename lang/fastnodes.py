@@ -119,6 +119,21 @@ def _Op(target, op, pos, axes):
 
 
 _Number = _mk_value2(A.Number, "value")
+_s_nval, _s_npos = _setter(A.Number, "value"), _setter(A.Number, "pos")
+
+
+def _NumberAt(x, source, line, col):
+    """_Number(x, _Pos(source, line, col)) in one call (the parser's lane: many literals)."""
+    p = _new(Pos)
+    _s_src(p, source)
+    _s_line(p, line)
+    _s_col(p, col)
+    o = _new(A.Number)
+    _s_nval(o, x)
+    _s_npos(o, p)
+    return o
+
+
 _Name = _mk_value2(A.Name, "parts")
 _Param = _mk_value2(A.Param, "name")
 _AbsLoc = _mk_value2(A.AbsLoc, "spec")

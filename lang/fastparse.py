@@ -26,6 +26,7 @@ from .fastnodes import (_AbsLoc, _Affix, _Assign, _Comment, _MacroCall, _Name, _
                         _Number, _Op, _Param, _Pop, _Pos, _Register, _RelLoc, _Store,
                         _TransLit, check_makers)
 from .fastwords import INNER_WORDS, READERS, Bail, Words
+from .fastlane import ON as _LANE_ON, statement as _lane
 from .fileio import package_text
 
 # The grammar's regular-expression terminals and ignored text, as this module reads them.  If
@@ -54,6 +55,8 @@ TERMINALS = (
 # The keywords this module parses (each where the grammar has it): the statement words of
 # fastwords.READERS, and the words inside statements.
 HANDLED = frozenset(READERS) | INNER_WORDS | {"macro", "end", "v", "t"}
+# Whether whole simple statements are read by lang/fastlane.py (tests turn it off to compare)
+LANE = True
 _grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
 
 
@@ -213,7 +216,15 @@ class _Fast(Words):
         of are parsed by ``fallback(text of those lines, lines before them)`` (Lark)."""
         stmts = []
         mark = (0, 1, 0, 0)   # where this line starts: offset, line, statements, comments
+        lane = _lane if LANE and _LANE_ON else None
         while True:
+            if lane is not None and not self.peeked:
+                stmt = lane(self)   # a whole simple statement in one or two matches
+                if stmt is not None:
+                    stmts.append(stmt)
+                    if self.ls == self.i:   # it ended its line
+                        mark = (self.i, self.line, len(stmts), len(self.comments))
+                    continue
             k = self.peek()
             if k == "NL" or k == "SEMI":
                 self.peeked = False

@@ -50,6 +50,7 @@ def compare(text: str) -> str:
     except PtrError:
         ref = None
     fast = fastparse.parse_fast(text, source, RESERVED)
+    assert_lane_agrees(text, fast)
     if fast is None:
         return "lark" if ref is not None else "error"
     assert ref is not None, f"the fast path accepted a text Lark rejects: {text!r}"
@@ -57,6 +58,22 @@ def compare(text: str) -> str:
     for st_ in fast.statements:
         assert st_.pos.source is source
     return "fast"
+
+
+def assert_lane_agrees(text: str, fast=None) -> None:
+    """The fast path with its lane for whole simple statements (lang/fastlane.py) builds what
+    it builds without it, position for position (or gives up on the same texts)."""
+    source = Source("t.ptr", text)
+    if fast is None:
+        fast = fastparse.parse_fast(text, source, RESERVED)
+    fastparse.LANE = False
+    try:
+        slow = fastparse.parse_fast(text, source, RESERVED)
+    finally:
+        fastparse.LANE = True
+    assert (fast is None) == (slow is None), f"the lane changed whether {text!r} is read"
+    if fast is not None:
+        assert dump(fast) == dump(slow), f"the lane built another program for {text!r}"
 
 
 def test_the_fast_path_knows_this_grammar():
@@ -106,10 +123,25 @@ def test_shipped_programs_take_the_fast_path(name, text):
 def test_generated_scripts_take_the_fast_path():
     import sys
     sys.path.insert(0, str(ROOT))
-    from bench.scripts import generate
+    from bench.scripts import editing, generate
     for seed in (1, 2, 274):
         assert compare(generate(600, seed=seed)) == "fast"
         assert compare(generate(600, seed=seed, arm=False)) == "fast"
+    assert compare(editing(1500)) == "fast"
+
+
+def test_the_lane_reads_the_simple_statements():
+    """The lane reads the statements it is for (else it would only cost): every one of these
+    lines, and with it the parse, is the lane's."""
+    from pointing.lang import fastlane
+    text = ("rigid\nnonrigid\ncross\nmagn\n*\na:↑\nd:←rack\nnew f1x0\n←v 0 0 1\n"
+            "@f1x0←t -37 115.5 176 -1.54 19.74 9.93\nb:←@part1\nn:←a:\nx←3\n|y←b:↑")
+    f = fastparse._Fast(text, Source("t.ptr", text), RESERVED, frozenset())
+    n = 0
+    while f.i < len(text):
+        assert fastlane.statement(f) is not None, text[f.i:].split("\n")[0]
+        n += 1
+    assert n == text.count("\n") + 1
 
 
 EDGE = [
@@ -168,6 +200,17 @@ EDGE = [
     "hand wand", "hand wand 1", "calibrate camera cam1 5", "calibrate camera $c $n",
     "calibrate camera n: 3", "calibrate camera cam1 2", "calibrate camera cam1 3.5",
     "calibrate camera 5", "calibrate 4", "calibrate 3", "refit", "refit x", "refit n:", "refit $p",
+    # the lane's edges (lang/fastlane.py): where a whole simple statement ends, or is another
+    "newx", "new cross", "new v", "new x;new y", "new\tx \n", "new x {c}", "NEW X", "new x\r\n",
+    "cross←1", "rigid←1", "v←1", "t←n:", "kill←1", "macro←1", "new←1", "x.y←1", "x ←  1",
+    "a:←t 1 2 3", "a:←t 1 2 3 4 5 6 7", "@x ← t 1 2 3 4 5 6", "@x←T1 2 3 4 5 6",
+    "@x←t.5 1 2 3 4 5", "a:←v.5 1 2", "a:←v.x", "a:←v 1-2 3", "a:←v 1.2.3", "a:←v 1 2 3e",
+    "a:<-v 1 2 3", "a:<->", "<-1", "<->", "|x.y←@z", "@x←|y.z", "@cross←1", "@x←cross",
+    "a:←x::y", "a:←x:", "a:←x:↑", "a:←n: pop", "a:←1e999", "a:←v 1 1e999 2", "x←-1",
+    "rigid;cross", "rigid ;cross;", "-\n+\n*\n/\n--", "-1", "/\\", "a:↑;b:↑", "a:↑ ↑",
+    "a:^\n", "q:←1", "q:↑", "a::b←1", "\ta:←1\t\n\t\tb:↑", "a:←1;", "a:←1;;\n\n",
+    "a:←$p", "a:←\"s\"", "a:← x {c}", "a:←x#c", "a:←x #10-24", "x←1 2", "rigid x",
+    "construct", "construct xy", "amove", "n:←new", "n:←end", "end←1",
 ] + MEMO_LINES
 
 
@@ -205,3 +248,20 @@ def test_token_soup_agrees(toks):
 @given(st.lists(st.sampled_from(TOKENS + MEMO_LINES), max_size=14))
 def test_token_soup_without_spaces_agrees(toks):
     compare("".join(toks))
+
+
+_HEADS = ["a:←", "a:<-", "B: ← ", "q:←", "←", "<-", "x←", "x.y ←", "@x←", "|x.y←", "@ x ←",
+          "new ", "cross", "rigid", "a:↑", "b:^", "-", "--", "*", "/", "kill", "v←", "n:"]
+_SOURCES = ["", "x", "x.y", "v 1 2 3", "V -1 +2 .5", "t 1 2 3 4 5 6", "T 0 0 0 1e3 2E-3 3.",
+            "@x", "| x.y", "n:", "n: ↑", "a:^", "3", "-.5", "1e999", "v", "t", "new", "cross",
+            "x::y", "v1 2 3", "t 1 2 3", "$p"]
+_TAILS = ["", "\n", ";", " ;", "\r\n", " {c}", " # c", " x", "1", ".", ":", "↑", "\t\n\n"]
+
+
+@settings(max_examples=1500, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from(_HEADS), st.sampled_from(_SOURCES),
+                          st.sampled_from(_TAILS)), max_size=6))
+def test_lane_shaped_lines_agree(lines):
+    """Lines shaped as the lane's statements and their near misses: Lark, the fast path and
+    the fast path without its lane agree."""
+    compare("".join(h + s + t for h, s, t in lines))
