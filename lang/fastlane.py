@@ -22,15 +22,15 @@ import re
 
 from . import ast as A
 from .ast import OP_NAMES
-from .fastnodes import (_AbsLoc, _Affix, _Assign, _Name, _New, _NumberAt, _Op, _Pop, _Pos,
-                        _Register, _RelLoc, _Store, _TransLit)
+from .fastnodes import (_AbsLoc, _Affix, _Assign, _Copy, _Kill, _Name, _New, _NumberAt, _Op,
+                        _Pop, _Pos, _Print, _Register, _RelLoc, _Show, _Store, _TransLit)
 from .fastwords import READERS, Bail
 
 _G = r"[ \t\f\r]*"
-# the end of the statement: spaces, then a newline (taken), a ';' or the end of the text
-_END = r"[ \t\f\r]*(?:\n|(?=;|\Z))"
-_ID = r"[A-Za-z][A-Za-z0-9_]*"
-_NAME = _ID + r"(?:\." + _ID + r")*"
+# the end of the statement: spaces, then a newline or a ';' (taken), or the end of the text
+_END = r"[ \t\f\r]*(?:\n|;|\Z)"
+_ID = r"(?>[A-Za-z][A-Za-z0-9_]*)"   # atomic: a NAME token is as long as it goes
+_NAME = r"(?>[A-Za-z][A-Za-z0-9_]*(?:\.[A-Za-z][A-Za-z0-9_]*)*)"
 _ARROW = r"(?:←|<-(?!>))"
 # one NUMBER token, as the master expression reads it (atomic: never split differently)
 _NUM = r"(?>[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
@@ -43,31 +43,50 @@ _WORD_SET = frozenset(_WORDS)
 _STMT_WORDS = ("nonrigid", "rigid", "independent", "cross", "neg", "inverse", "magn", "dpart",
                "rpart", "vtrans", "construct", "xpart", "ypart", "zpart", "amove", "dmove")
 _AFFIX = frozenset(A.AFFIX_HOWS)
+_SPEC_MAKERS = {"kill": _Kill, "copy": _Copy, "show": _Show}
 
+_B = r"(?![A-Za-z0-9_]|\.[A-Za-z])"   # the end of a NAME token (``v``, ``t``, ``kill``)
 _HEAD_RE = (_G + r"""(?:
  (?P<reg>[A-Za-z]):(?!:)[ \t\f\r]*(?:(?P<pop>↑|\^)""" + _END + r"|(?P<rarrow>" + _ARROW + r"""))
 |(?P<arrow>""" + _ARROW + r""")
 |(?P<word>(?i:""" + "|".join(_STMT_WORDS) + r"))" + _END + r"""
 |(?P<op>--|\+|-|\*|/)""" + _END + r"""
 |(?P<new>(?i:new))[ \t\f\r]+(?P<newname>""" + _ID + r")" + _END + r"""
+|(?P<bare>(?i:merge|purge|free|joy|scene|steps))""" + _END + r"""
+|(?P<spec>(?i:kill|copy|show))""" + _B + r"""(?:[ \t\f\r]*(?P<specreg>[A-Za-z]):(?!:)
+   |[ \t\f\r]+(?P<specname>""" + _NAME + r"))?" + _END + r"""
+|(?P<print>(?i:print))""" + _B + r"""
 |(?P<loc>[@|])[ \t\f\r]*(?P<locname>""" + _NAME + r")[ \t\f\r]*" + _ARROW + r"""
 |(?P<name>""" + _NAME + r")[ \t\f\r]*" + _ARROW + r"""
 )""")
 
-_V = r"(?![A-Za-z0-9_]|\.[A-Za-z])"   # the end of the NAME ``v`` or ``t``
 _SOURCE_RE = (_G + r"""(?:
- (?P<v>[vV])""" + _V + "".join(rf"{_G}(?P<v{i}>{_NUM})" for i in range(3)) + r"""
-|(?P<t>[tT])""" + _V + "".join(rf"{_G}(?P<t{i}>{_NUM})" for i in range(6)) + r"""
+ (?P<v>[vV])""" + _B + "".join(rf"{_G}(?P<v{i}>{_NUM})" for i in range(3)) + r"""
+|(?P<t>[tT])""" + _B + "".join(rf"{_G}(?P<t{i}>{_NUM})" for i in range(6)) + r"""
 |(?P<loc>[@|])[ \t\f\r]*(?P<locname>""" + _NAME + r""")
 |(?P<reg>[A-Za-z]):(?!:)(?:[ \t\f\r]*(?P<pop>↑|\^))?
 |(?P<num>""" + _NUM + r""")
 |(?P<name>""" + _NAME + r""")
 )""" + _END)
-try:   # atomic groups: Python 3.11 (without them the lane is off: the token reader reads all)
-    _HEAD, _SOURCE = re.compile(_HEAD_RE, re.VERBOSE), re.compile(_SOURCE_RE, re.VERBOSE)
-    ON = True
-except re.error:  # pragma: no cover - Python 3.10
-    ON = False
+_HEAD = _SOURCE = None
+_ready: bool | None = None
+# Compiling the two expressions costs about 4 ms, more than the lane saves on a text shorter
+# than this (characters; the token reader reads those alone): ``ptr check`` of a line, a
+# REPL's line, a small file do not pay it.
+MIN_TEXT = 8_000
+
+
+def ready() -> bool:
+    """Whether the lane can be used (its expressions compiled, when first asked): they need
+    atomic groups (Python 3.11; without them the token reader reads everything)."""
+    global _HEAD, _SOURCE, _ready
+    if _ready is None:
+        try:
+            _HEAD, _SOURCE = re.compile(_HEAD_RE, re.VERBOSE), re.compile(_SOURCE_RE, re.VERBOSE)
+            _ready = True
+        except re.error:  # pragma: no cover - Python 3.10
+            _ready = False
+    return _ready
 
 _V_GROUPS = tuple(f"v{i}" for i in range(3))
 _T_GROUPS = tuple(f"t{i}" for i in range(6))
@@ -178,6 +197,22 @@ def statement(f):
             dest = _RelLoc(spec, p) if m.group("loc") == "@" else _AbsLoc(spec, p)
             source, end = _source(f, m.end())
             stmt = _Store(dest, source, p)
+        elif m.group("print") is not None:
+            source, end = _source(f, m.end())
+            stmt = _Print(source, _Pos(src, line, m.start("print") - ls + 1))
+        elif m.group("spec") is not None:
+            val = m.group("specname")
+            if val is not None:
+                spec = _Name(_name(f, val), _Pos(src, line, m.start("specname") - ls + 1))
+            elif m.group("specreg") is not None:
+                spec = _Register(_reg(m.group("specreg")), False,
+                                 _Pos(src, line, m.start("specreg") - ls + 1))
+            else:
+                spec = None
+            stmt = _SPEC_MAKERS[m.group("spec").lower()](
+                spec, _Pos(src, line, m.start("spec") - ls + 1))
+        elif m.group("bare") is not None:   # what the word's reader makes, reading nothing
+            stmt = READERS[m.group("bare").lower()](f, _Pos(src, line, m.start("bare") - ls + 1))
         elif m.group("arrow") is not None:
             source, end = _source(f, m.end())
             stmt = _Assign(None, source, _Pos(src, line, m.start("arrow") - ls + 1))

@@ -26,7 +26,7 @@ from .fastnodes import (_AbsLoc, _Affix, _Assign, _Comment, _MacroCall, _Name, _
                         _Number, _Op, _Param, _Pop, _Pos, _Register, _RelLoc, _Store,
                         _TransLit, check_makers)
 from .fastwords import INNER_WORDS, READERS, Bail, Words
-from .fastlane import ON as _LANE_ON, statement as _lane
+from . import fastlane as _fastlane
 from .fileio import package_text
 
 # The grammar's regular-expression terminals and ignored text, as this module reads them.  If
@@ -216,7 +216,9 @@ class _Fast(Words):
         of are parsed by ``fallback(text of those lines, lines before them)`` (Lark)."""
         stmts = []
         mark = (0, 1, 0, 0)   # where this line starts: offset, line, statements, comments
-        lane = _lane if LANE and _LANE_ON else None
+        lane = None
+        if LANE and len(self.text) >= _fastlane.MIN_TEXT and _fastlane.ready():
+            lane = _fastlane.statement
         while True:
             if lane is not None and not self.peeked:
                 stmt = lane(self)   # a whole simple statement in one or two matches

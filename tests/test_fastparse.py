@@ -60,6 +60,13 @@ def compare(text: str) -> str:
     return "fast"
 
 
+@pytest.fixture(autouse=True)
+def _lane_on_every_text(monkeypatch):
+    """The lane reads only long texts (lang/fastlane.py: MIN_TEXT); here every text."""
+    from pointing.lang import fastlane
+    monkeypatch.setattr(fastlane, "MIN_TEXT", 0)
+
+
 def assert_lane_agrees(text: str, fast=None) -> None:
     """The fast path with its lane for whole simple statements (lang/fastlane.py) builds what
     it builds without it, position for position (or gives up on the same texts)."""
@@ -135,7 +142,9 @@ def test_the_lane_reads_the_simple_statements():
     lines, and with it the parse, is the lane's."""
     from pointing.lang import fastlane
     text = ("rigid\nnonrigid\ncross\nmagn\n*\na:↑\nd:←rack\nnew f1x0\n←v 0 0 1\n"
-            "@f1x0←t -37 115.5 176 -1.54 19.74 9.93\nb:←@part1\nn:←a:\nx←3\n|y←b:↑")
+            "@f1x0←t -37 115.5 176 -1.54 19.74 9.93\nb:←@part1\nn:←a:\nx←3\n|y←b:↑\n"
+            "kill\nkill x\nshow n:\ncopy\nmerge\nprint a:↑\nprint |x\nfree")
+    assert fastlane.ready()
     f = fastparse._Fast(text, Source("t.ptr", text), RESERVED, frozenset())
     n = 0
     while f.i < len(text):
@@ -211,6 +220,10 @@ EDGE = [
     "a:^\n", "q:←1", "q:↑", "a::b←1", "\ta:←1\t\n\t\tb:↑", "a:←1;", "a:←1;;\n\n",
     "a:←$p", "a:←\"s\"", "a:← x {c}", "a:←x#c", "a:←x #10-24", "x←1 2", "rigid x",
     "construct", "construct xy", "amove", "n:←new", "n:←end", "end←1",
+    "kill;kill", "killx", "kill x.y", "kill n:", "kill q:", "kill n:↑", "kill$p", "kill n: x",
+    "copy x;show", "show n:;", "SHOW N:", "kill.x", "kill:", "merge;purge", "purge x", "mergex",
+    "free;joy;scene;steps", "steps x", "print a:↑", "print-3", "print", "printx", "print.5",
+    "print v 1 2 3", "print x;print t 0 0 0 1 2 3", "print @x", "print new", "PRINT A:^",
 ] + MEMO_LINES
 
 
@@ -251,7 +264,8 @@ def test_token_soup_without_spaces_agrees(toks):
 
 
 _HEADS = ["a:←", "a:<-", "B: ← ", "q:←", "←", "<-", "x←", "x.y ←", "@x←", "|x.y←", "@ x ←",
-          "new ", "cross", "rigid", "a:↑", "b:^", "-", "--", "*", "/", "kill", "v←", "n:"]
+          "new ", "cross", "rigid", "a:↑", "b:^", "-", "--", "*", "/", "kill", "v←", "n:",
+          "kill ", "show", "copy ", "print ", "print", "merge", "steps", "free "]
 _SOURCES = ["", "x", "x.y", "v 1 2 3", "V -1 +2 .5", "t 1 2 3 4 5 6", "T 0 0 0 1e3 2E-3 3.",
             "@x", "| x.y", "n:", "n: ↑", "a:^", "3", "-.5", "1e999", "v", "t", "new", "cross",
             "x::y", "v1 2 3", "t 1 2 3", "$p"]
