@@ -61,8 +61,8 @@ _HEAD_RE = (_G + r"""(?:
 )""")
 
 _SOURCE_RE = (_G + r"""(?:
- (?P<v>[vV])""" + _B + "".join(rf"{_G}(?P<v{i}>{_NUM})" for i in range(3)) + r"""
-|(?P<t>[tT])""" + _B + "".join(rf"{_G}(?P<t{i}>{_NUM})" for i in range(6)) + r"""
+ (?P<v>[vV])""" + _B + r"(?P<vn>(?:" + _G + _NUM + r"""){3})
+|(?P<t>[tT])""" + _B + r"(?P<tn>(?:" + _G + _NUM + r"""){6})
 |(?P<loc>[@|])[ \t\f\r]*(?P<locname>""" + _NAME + r""")
 |(?P<reg>[A-Za-z]):(?!:)(?:[ \t\f\r]*(?P<pop>↑|\^))?
 |(?P<num>""" + _NUM + r""")
@@ -88,8 +88,35 @@ def ready() -> bool:
             _ready = False
     return _ready
 
-_V_GROUPS = tuple(f"v{i}" for i in range(3))
-_T_GROUPS = tuple(f"t{i}" for i in range(6))
+_NUMS: dict = {}   # k → the expression of k numbers in a row (None: 1, one captured)
+
+
+def numbers_re(k: int):
+    """The expression of ``k`` NUMBER tokens in a row (spaces before each), as the master
+    expression splits them (each atomic); ``k`` None: one, captured.  Compiled when first
+    asked (a repetition: one copy of the number compiled); None without atomic groups."""
+    try:
+        return _NUMS[k]
+    except KeyError:
+        pass
+    try:
+        _NUMS[k] = re.compile(_G + "(" + _NUM + ")" if k is None else
+                              "(?:" + _G + _NUM + "){" + str(k) + "}")
+    except re.error:  # pragma: no cover - Python 3.10
+        _NUMS[k] = None
+    return _NUMS[k]
+
+
+def numbers_at(text: str, start: int, end: int, src, line: int, ls: int) -> list | None:
+    """The Numbers of the NUMBER tokens from ``start`` to ``end`` (a match of numbers_re),
+    each with its position; None if one is not finite (the fast path gives up on it)."""
+    out = []
+    for m in numbers_re(None).finditer(text, start, end):
+        x = float(m.group(1))
+        if x - x != 0.0:   # inf (x - x is nan): not finite, as math.isfinite says
+            return None
+        out.append(_NumberAt(x, src, line, m.start(1) - ls + 1))
+    return out
 
 
 class _No(Exception):
@@ -121,15 +148,12 @@ def _number(m, g: str, src, line: int, ls: int):
     return _NumberAt(x, src, line, m.start(g) - ls + 1)
 
 
-def _numbers(m, groups: tuple, src, line: int, ls: int) -> list:
-    """The Numbers of a literal's groups."""
-    out = []
-    start = m.start
-    for g, val in zip(groups, m.group(*groups)):
-        x = float(val)
-        if x - x != 0.0:   # inf: the token reader gives up on it
-            raise _No
-        out.append(_NumberAt(x, src, line, start(g) - ls + 1))
+def _numbers(m, g: str, src, line: int, ls: int) -> list:
+    """The Numbers of a literal's group ``g``."""
+    start, end = m.span(g)
+    out = numbers_at(m.string, start, end, src, line, ls)
+    if out is None:
+        raise _No
     return out
 
 
@@ -140,7 +164,7 @@ def _source(f, i: int):
         raise _No
     src, line, ls = f.src, f.line, f.ls
     if m.group("t") is not None:
-        nums = _numbers(m, _T_GROUPS, src, line, ls)
+        nums = _numbers(m, "tn", src, line, ls)
         return _TransLit(*nums, _Pos(src, line, m.start("t") - ls + 1)), m
     val = m.group("name")
     if val is not None:
@@ -158,7 +182,7 @@ def _source(f, i: int):
         p = _Pos(src, line, m.start("loc") - ls + 1)
         return (_RelLoc(spec, p) if val == "@" else _AbsLoc(spec, p)), m
     if m.group("v") is not None:
-        nums = _numbers(m, _V_GROUPS, src, line, ls)
+        nums = _numbers(m, "vn", src, line, ls)
         return A.VectorLit(*nums, pos=_Pos(src, line, m.start("v") - ls + 1)), m
     return _number(m, "num", src, line, ls), m
 

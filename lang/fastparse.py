@@ -101,20 +101,11 @@ _TOKEN = re.compile(r"""[ \t\f\r]*(?:
 |(?P<STRING>"[^"\n]*")
 |(?P<END>\Z)
 )""", re.VERBOSE)
-# Three or six numbers in a row (a vector's or a trans's literal), read in one match: each is
-# the NUMBER token the master expression reads there (no alternative before NUMBER can start
-# with a digit, a sign or a point), and an atomic group never gives back what it took, so the
-# match splits the text into the same tokens (Python 3.11's atomic groups; without them, off).
-# Compiled when first needed (a millisecond at start-up).
-_NUM = r"[ \t\f\r]*(?>([+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?))"
-_NUMS: dict = {}     # 3 or 6 → the expression of that many numbers in a row, or None
-
-
-def _numbers_re(k: int):
-    try:
-        return re.compile(_NUM * k)
-    except re.error:  # pragma: no cover - Python 3.10
-        return None
+# Three or six numbers in a row (a vector's or a trans's literal) are read in one match
+# (lang/fastlane.py: numbers_re, numbers_at): each is the NUMBER token the master expression
+# reads there (no alternative before NUMBER can start with a digit, a sign or a point), and an
+# atomic group never gives back what it took, so the match splits the text into the same
+# tokens (Python 3.11's atomic groups; without them, off).  Compiled when first needed.
 _PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
 _NUMBERISH = re.compile(r"[0-9.]")
 
@@ -451,23 +442,15 @@ class _Fast(Words):
     def numbers(self, k: int) -> list | None:
         """The ``k`` Numbers of the literal that starts here, read in one match; None if the
         text there is anything else (then the atoms are read one by one)."""
-        try:
-            pattern = _NUMS[k]
-        except KeyError:
-            pattern = _NUMS[k] = _numbers_re(k)
+        pattern = _fastlane.numbers_re(k)
         if self.peeked or pattern is None:
             return None
         m = pattern.match(self.text, self.i)
         if m is None:
             return None
-        src, line, ls = self.src, self.line, self.ls
-        out = []
-        for g in range(1, pattern.groups + 1):
-            start, end = m.span(g)
-            x = float(m.group(g))
-            if x - x != 0.0:   # inf: as num() does
-                raise Bail
-            out.append(_Number(x, _Pos(src, line, start - ls + 1)))
+        out = _fastlane.numbers_at(self.text, self.i, m.end(), self.src, self.line, self.ls)
+        if out is None:    # inf: as num() does
+            raise Bail
         self.i = m.end()
         return out
 
