@@ -48,6 +48,8 @@ def _run(quick: bool, log, work: Path) -> list[Figure]:
         path = work / f"run_{lines}.ptr"
         path.write_text(text, encoding="utf-8")
         n = statement_count(text)
+        _child(path, arm=False)   # a warm-up, not timed: the first run after the script is
+        # written pays for the file and the package's bytecode coming into the page cache
         res = [_child(path, arm=False) for _ in range(repeats)]
         for r in res:
             if r["status"] != 0:
@@ -88,6 +90,7 @@ def _run(quick: bool, log, work: Path) -> list[Figure]:
         path = work / f"edit_{n_stmts}.ptr"
         path.write_text(text, encoding="utf-8")
         n = statement_count(text)
+        _child(path, arm=True)    # a warm-up, not timed (as above)
         res = [_child(path, arm=True) for _ in range(repeats)]
         if any(r["status"] != 0 for r in res):
             raise RuntimeError(f"ptr run of the {n:,}-statement editing session failed: "

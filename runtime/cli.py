@@ -277,9 +277,30 @@ def _plain_files(argv: list[str]):
 def main(argv: list[str] | None = None) -> int:
     starting()
     try:
-        return _main(argv)
+        status = _main(argv)
     finally:
         started()
+    if argv is None and _model_read:
+        _leave(status)
+    return status
+
+
+# Set by ptr al and ptr export once they have read their model: as the program (main() of
+# the command line, not a call in a process that goes on), such a command leaves without the
+# interpreter's teardown, which frees the whole model object by object (0.13 s of CPU at
+# 10^5 nodes, for nothing: the process is ending).
+_model_read: list = []
+
+
+def _leave(status: int) -> None:
+    """Flush standard output and error and end the process now (os._exit): what is left to
+    do is freeing memory.  If a flush fails (a closed pipe), the ordinary exit reports it."""
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        return
+    os._exit(status)
 
 
 def _main(argv: list[str] | None) -> int:
@@ -376,6 +397,7 @@ def _read_model(who: str, model: str, units: str | None = None):
     from pathlib import Path   # only when needed: ptr check starts without it
     from pointing.lang import fileio, model_io
     path = Path(model)
+    _model_read.append(True)
     if path.suffix.lower() == ".al":
         from pointing.lang.al_reader import read_al
         try:

@@ -606,3 +606,23 @@ def test_ptr_export_does_not_load_drake(tmp_path):
             "assert not bad, bad\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_ptr_export_and_al_leave_after_writing_everything(tmp_path):
+    """As the program, ptr export and ptr al leave without the interpreter's teardown of the
+    model (runtime/cli.py: _leave); whatever they wrote, a text far larger than a pipe's
+    buffer, reaches standard output whole; in a process that goes on, main() returns."""
+    from pointing.runtime import cli
+    w = initial_world()
+    for i in range(1500):
+        w.add(f"P{i}", w.root, RIGID, Trans(rot_z(i * 0.9), np.array([i * 0.5, -i * 0.25, i % 7])))
+    model_io.save(w, w.root, tmp_path / "m.json", "inches")
+    r = ptr("export", str(tmp_path / "m.json"), "--to", "urdf")
+    assert r.returncode == 0, r.stderr
+    world, root, units = model_io.load(tmp_path / "m.json")
+    want = exports.export_text(world, root, "urdf", units)
+    assert len(want) > 200_000 and r.stdout == want
+    r = ptr("al", str(tmp_path / "m.json"))
+    assert r.returncode == 0 and r.stdout == compile_al(world, root, units=units)
+    assert cli.main(["al", str(tmp_path / "m.json"), "-o", str(tmp_path / "m.al")]) == 0
+    assert (tmp_path / "m.al").read_text() == r.stdout
