@@ -239,9 +239,20 @@ BIG_LINES = 10_000
 BARE_RATIO = 5.0     # ptr lsp's CPU for a one-character edit, over the bare pygls server's
 
 
-def _edit_cpu(module: str, text: str, uri: str, work: Path, n_edits: int) -> tuple[float, float]:
+def _change(version: int, uri: str, line: int, c0: int, c1: int, text: str) -> dict:
+    return {"textDocument": {"uri": uri, "version": version},
+            "contentChanges": [{"range": {"start": {"line": line, "character": c0},
+                                          "end": {"line": line if c1 >= 0 else line + 1,
+                                                  "character": max(c1, 0)}},
+                                "text": text}]}
+
+
+def _edit_cpu(module: str, text: str, uri: str, work: Path, n_edits: int,
+              lines_too: bool = False) -> tuple:
     """(CPU seconds of the server per one-character edit, the mean over ``n_edits``; wall
-    seconds from sending an edit to its diagnostics, the median), for the server ``module``."""
+    seconds from sending an edit to its diagnostics, the median), for the server ``module``;
+    with ``lines_too``, then the same two of ``n_edits`` edits that add or take away a line
+    (a line ``a:←1`` inserted before another line, then taken away again, in turn)."""
     lines = text.split("\n")
     numbered = [i for i, t in enumerate(lines) if t.startswith("a:←") and t[3:4].isdigit()]
     c = _Client(module)
@@ -271,9 +282,25 @@ def _edit_cpu(module: str, text: str, uri: str, work: Path, n_edits: int) -> tup
             c.wait_diagnostics(uri, version)
             walls.append(clock() - t)
         spent = c.cpu() - before
+        if not lines_too:
+            return spent / n_edits, median(walls)
+        line_walls = []
+        before = c.cpu()
+        version = 6 + n_edits
+        for k in range(n_edits):           # a line added, then (the next edit) taken away
+            i = numbered[(k // 2 * 37) % len(numbered)]
+            version += 1
+            t = clock()
+            if k % 2 == 0:
+                c.send("textDocument/didChange", _change(version, uri, i, 0, 0, "a:←1\n"))
+            else:
+                c.send("textDocument/didChange", _change(version, uri, i, 0, -1, ""))
+            c.wait_diagnostics(uri, version)
+            line_walls.append(clock() - t)
+        line_spent = c.cpu() - before
     finally:
         c.close()
-    return spent / n_edits, median(walls)
+    return spent / n_edits, median(walls), line_spent / n_edits, median(line_walls)
 
 
 def _big_edits(quick: bool, log, work: Path) -> list[Figure]:
@@ -284,12 +311,29 @@ def _big_edits(quick: bool, log, work: Path) -> list[Figure]:
     path.write_text(text, encoding="utf-8")
     uri = path.as_uri()
     n = 40 if quick else 100
-    ours, ours_wall = _edit_cpu("pointing.runtime.lsp", text, uri, work, n)
-    bare, bare_wall = _edit_cpu("bench.lsp_bare", text, uri, work, n)
+    ours, ours_wall, ours_l, ours_l_wall = _edit_cpu("pointing.runtime.lsp", text, uri, work, n,
+                                                     lines_too=True)
+    bare, bare_wall, bare_l, bare_l_wall = _edit_cpu("bench.lsp_bare", text, uri, work, n,
+                                                     lines_too=True)
     log(f"  one-character edit, {BIG_LINES:,} lines: ptr lsp {ours * 1e3:.1f} ms of CPU an edit "
         f"(mean of {n}; {ours_wall * 1e3:.1f} ms to the diagnostics, median), the bare pygls "
         f"server {bare * 1e3:.1f} ms ({bare_wall * 1e3:.1f} ms)")
+    log(f"  a line added or taken away, {BIG_LINES:,} lines: ptr lsp {ours_l * 1e3:.1f} ms of CPU "
+        f"an edit (mean of {n}; {ours_l_wall * 1e3:.1f} ms to the diagnostics, median), the bare "
+        f"pygls server {bare_l * 1e3:.1f} ms ({bare_l_wall * 1e3:.1f} ms)")
     return [
+        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, ptr lsp CPU (ms)",
+               ours_l * 1e3, "ms", ("<=", BARE_RATIO * bare_l * 1e3), fmt="{:.1f}",
+               shown_target=f"<= {BARE_RATIO:.0f}x the bare pygls server's",
+               note=f"to the diagnostics {ours_l_wall * 1e3:.1f} ms (median)",
+               extra={"cpu_s": ours_l, "wall_s": ours_l_wall, "edits": n}),
+        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, bare pygls CPU (ms)",
+               bare_l * 1e3, "ms", None, fmt="{:.1f}", shown_target="(peer, same run)",
+               note=f"to the diagnostics {bare_l_wall * 1e3:.1f} ms (median)",
+               extra={"cpu_s": bare_l, "wall_s": bare_l_wall, "edits": n}),
+        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, ptr lsp / bare (ratio)",
+               ours_l / bare_l if bare_l > 0 else float("inf"), "", ("<=", BARE_RATIO),
+               fmt="{:.2f}"),
         Figure("lsp", f"one-character edit, {BIG_LINES:,} lines, ptr lsp CPU (ms)", ours * 1e3,
                "ms", ("<=", BARE_RATIO * bare * 1e3), fmt="{:.1f}",
                shown_target=f"<= {BARE_RATIO:.0f}x the bare pygls server's",

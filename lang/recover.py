@@ -27,6 +27,7 @@ from functools import lru_cache
 
 from . import ast as A
 from .errors import Pos, PtrSyntaxError, Source
+from .fastnodes import _Pos as _new_pos
 from .parser import parse
 from .record import record
 
@@ -523,14 +524,25 @@ def _move(node, dl: int, source: Source):
     if t is Pos:
         return Pos(source, node.line + dl, node.col) if node.line else node
     if t is tuple:
-        return tuple(_move(x, dl, source) for x in node)
-    names = _FIELDS.get(t)
-    if names is None:
+        return tuple([_move(x, dl, source) for x in node])
+    fields = _FIELDS.get(t)
+    if fields is None:
         names = getattr(t, "__record_fields__", None)
         if names is None:
             return node          # str, float, None …
-        _FIELDS[t] = names
-    new = object.__new__(t)
-    for n in names:
-        object.__setattr__(new, n, _move(getattr(node, n), dl, source))
+        fields = _FIELDS[t] = tuple(t.__record_setters__)
+    new = _new(t)
+    for name, put in fields:
+        v = getattr(node, name)
+        tv = type(v)
+        if tv in _PLAIN:
+            put(new, v)
+        elif tv is Pos:
+            put(new, _new_pos(source, v.line + dl, v.col) if v.line else v)
+        else:
+            put(new, _move(v, dl, source))
     return new
+
+
+_PLAIN = frozenset({str, float, int, bool, type(None)})
+_new = object.__new__
