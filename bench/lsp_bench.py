@@ -315,34 +315,28 @@ def _big_edits(quick: bool, log, work: Path) -> list[Figure]:
                                                      lines_too=True)
     bare, bare_wall, bare_l, bare_l_wall = _edit_cpu("bench.lsp_bare", text, uri, work, n,
                                                      lines_too=True)
-    log(f"  one-character edit, {BIG_LINES:,} lines: ptr lsp {ours * 1e3:.1f} ms of CPU an edit "
+    return (_beside_bare(log, "one-character edit", n, ours, ours_wall, bare, bare_wall) +
+            _beside_bare(log, "a line added or taken away", n, ours_l, ours_l_wall, bare_l,
+                         bare_l_wall))
+
+
+def _beside_bare(log, what: str, n: int, ours: float, ours_wall: float, bare: float,
+                 bare_wall: float) -> list[Figure]:
+    """The figures of one kind of edit at 10,000 lines: ptr lsp's CPU, the bare server's, the
+    ratio (CPU seconds an edit; wall seconds to the diagnostics, medians)."""
+    log(f"  {what}, {BIG_LINES:,} lines: ptr lsp {ours * 1e3:.1f} ms of CPU an edit "
         f"(mean of {n}; {ours_wall * 1e3:.1f} ms to the diagnostics, median), the bare pygls "
         f"server {bare * 1e3:.1f} ms ({bare_wall * 1e3:.1f} ms)")
-    log(f"  a line added or taken away, {BIG_LINES:,} lines: ptr lsp {ours_l * 1e3:.1f} ms of CPU "
-        f"an edit (mean of {n}; {ours_l_wall * 1e3:.1f} ms to the diagnostics, median), the bare "
-        f"pygls server {bare_l * 1e3:.1f} ms ({bare_l_wall * 1e3:.1f} ms)")
     return [
-        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, ptr lsp CPU (ms)",
-               ours_l * 1e3, "ms", ("<=", BARE_RATIO * bare_l * 1e3), fmt="{:.1f}",
-               shown_target=f"<= {BARE_RATIO:.0f}x the bare pygls server's",
-               note=f"to the diagnostics {ours_l_wall * 1e3:.1f} ms (median)",
-               extra={"cpu_s": ours_l, "wall_s": ours_l_wall, "edits": n}),
-        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, bare pygls CPU (ms)",
-               bare_l * 1e3, "ms", None, fmt="{:.1f}", shown_target="(peer, same run)",
-               note=f"to the diagnostics {bare_l_wall * 1e3:.1f} ms (median)",
-               extra={"cpu_s": bare_l, "wall_s": bare_l_wall, "edits": n}),
-        Figure("lsp", f"a line added or taken away, {BIG_LINES:,} lines, ptr lsp / bare (ratio)",
-               ours_l / bare_l if bare_l > 0 else float("inf"), "", ("<=", BARE_RATIO),
-               fmt="{:.2f}"),
-        Figure("lsp", f"one-character edit, {BIG_LINES:,} lines, ptr lsp CPU (ms)", ours * 1e3,
+        Figure("lsp", f"{what}, {BIG_LINES:,} lines, ptr lsp CPU (ms)", ours * 1e3,
                "ms", ("<=", BARE_RATIO * bare * 1e3), fmt="{:.1f}",
                shown_target=f"<= {BARE_RATIO:.0f}x the bare pygls server's",
                note=f"to the diagnostics {ours_wall * 1e3:.1f} ms (median)",
                extra={"cpu_s": ours, "wall_s": ours_wall, "edits": n}),
-        Figure("lsp", f"one-character edit, {BIG_LINES:,} lines, bare pygls server CPU (ms)",
+        Figure("lsp", f"{what}, {BIG_LINES:,} lines, bare pygls server CPU (ms)",
                bare * 1e3, "ms", None, fmt="{:.1f}", shown_target="(peer, same run)",
                note=f"to the diagnostics {bare_wall * 1e3:.1f} ms (median)",
                extra={"cpu_s": bare, "wall_s": bare_wall, "edits": n}),
-        Figure("lsp", f"one-character edit, {BIG_LINES:,} lines, ptr lsp / bare (ratio)",
+        Figure("lsp", f"{what}, {BIG_LINES:,} lines, ptr lsp / bare (ratio)",
                ours / bare if bare > 0 else float("inf"), "", ("<=", BARE_RATIO), fmt="{:.2f}"),
     ]
