@@ -125,13 +125,17 @@ class _No(Exception):
 
 def _name(f, val: str) -> tuple:
     """A NAME token's parts, as the token reader makes them; _No where it reads no NAME."""
+    parts = f.names.get(val)
+    if parts is not None:
+        return parts
     low = val.lower()
     if low in _WORD_SET or low in f.unknown:
         raise _No
     try:
-        return f.name_parts(val)
+        parts = f.names[val] = f.name_parts(val)
     except Bail:
         raise _No from None
+    return parts
 
 
 def _reg(val: str) -> str:
@@ -196,54 +200,53 @@ def statement(f):
         return None
     src, line, ls = f.src, f.line, f.ls
     end = m
+    kind = m.lastgroup   # the last group closed: which statement (see the groups above)
     try:
-        val = m.group("reg")
-        if val is not None:
-            reg = _reg(val)
+        if kind == "rarrow":
             p = _Pos(src, line, m.start("reg") - ls + 1)
-            if m.group("pop") is not None:
-                stmt = _Pop(reg, p)
-            else:
-                source, end = _source(f, m.end())
-                stmt = _Assign(reg, source, p)
-        elif m.group("word") is not None:
-            val = m.group("word")
-            low = val.lower()
-            p = _Pos(src, line, m.start("word") - ls + 1)
-            stmt = _Affix(low, p) if low in _AFFIX else _Op(None, OP_NAMES.get(val, low), p, None)
-        elif m.group("new") is not None:
+            reg = _reg(m.group("reg"))
+            source, end = _source(f, m.end())
+            stmt = _Assign(reg, source, p)
+        elif kind == "newname":
             parts = _name(f, m.group("newname"))
             stmt = _New(parts[0], _Pos(src, line, m.start("new") - ls + 1))
-        elif m.group("loc") is not None:
+        elif kind == "locname":
             spec = _Name(_name(f, m.group("locname")),
                          _Pos(src, line, m.start("locname") - ls + 1))
             p = _Pos(src, line, m.start("loc") - ls + 1)
             dest = _RelLoc(spec, p) if m.group("loc") == "@" else _AbsLoc(spec, p)
             source, end = _source(f, m.end())
             stmt = _Store(dest, source, p)
-        elif m.group("print") is not None:
+        elif kind == "word":
+            val = m.group("word")
+            low = val.lower()
+            p = _Pos(src, line, m.start("word") - ls + 1)
+            stmt = _Affix(low, p) if low in _AFFIX else _Op(None, OP_NAMES.get(val, low), p, None)
+        elif kind == "pop":
+            stmt = _Pop(_reg(m.group("reg")), _Pos(src, line, m.start("reg") - ls + 1))
+        elif kind == "arrow":
+            source, end = _source(f, m.end())
+            stmt = _Assign(None, source, _Pos(src, line, m.start("arrow") - ls + 1))
+        elif kind == "op":
+            val = m.group("op")
+            stmt = _Op(None, OP_NAMES.get(val, val), _Pos(src, line, m.start("op") - ls + 1),
+                       None)
+        elif kind == "print":
             source, end = _source(f, m.end())
             stmt = _Print(source, _Pos(src, line, m.start("print") - ls + 1))
-        elif m.group("spec") is not None:
-            val = m.group("specname")
-            if val is not None:
-                spec = _Name(_name(f, val), _Pos(src, line, m.start("specname") - ls + 1))
-            elif m.group("specreg") is not None:
+        elif kind == "specname" or kind == "specreg" or kind == "spec":
+            if kind == "specname":
+                spec = _Name(_name(f, m.group("specname")),
+                             _Pos(src, line, m.start("specname") - ls + 1))
+            elif kind == "specreg":
                 spec = _Register(_reg(m.group("specreg")), False,
                                  _Pos(src, line, m.start("specreg") - ls + 1))
             else:
                 spec = None
             stmt = _SPEC_MAKERS[m.group("spec").lower()](
                 spec, _Pos(src, line, m.start("spec") - ls + 1))
-        elif m.group("bare") is not None:   # what the word's reader makes, reading nothing
+        elif kind == "bare":   # what the word's reader makes, reading nothing
             stmt = READERS[m.group("bare").lower()](f, _Pos(src, line, m.start("bare") - ls + 1))
-        elif m.group("arrow") is not None:
-            source, end = _source(f, m.end())
-            stmt = _Assign(None, source, _Pos(src, line, m.start("arrow") - ls + 1))
-        elif m.group("op") is not None:
-            val = m.group("op")
-            stmt = _Op(None, OP_NAMES.get(val, val), _Pos(src, line, m.start("op") - ls + 1),
-                       None)
         else:
             val = m.group("name")
             low = val.lower()

@@ -112,12 +112,13 @@ _NUMBERISH = re.compile(r"[0-9.]")
 
 class _Fast(Words):
     __slots__ = ("text", "src", "i", "line", "ls", "comments", "kind", "val", "tl", "tc",
-                 "peeked", "reserved", "unknown")
+                 "peeked", "reserved", "unknown", "names")
 
     def __init__(self, text: str, src: Source, reserved: frozenset, unknown: frozenset):
         self.text, self.src = text, src
         self.reserved = reserved   # words that cannot name a part or a macro
         self.unknown = unknown     # the grammar's keywords that this module does not parse
+        self.names: dict = {}      # a NAME token's text → its parts (lang/fastlane.py)
         self.i = 0           # offset of the next character to read
         self.line = 1        # line of offset i
         self.ls = 0          # offset where that line starts
