@@ -5,9 +5,9 @@ Most lines of a session are one short statement: ``rigid``, ``cross``, ``a:↑``
 :mod:`.fastparse` reads such a line a token at a time (its master expression tries some
 twenty alternatives for each), which was most of a parse.  Here the statement's head is read
 by one expression (:data:`_HEAD`) and its source, if it has one, by another
-(:data:`_SOURCE`), each ending where the statement does: before a ``;``, at the end of the
-text, or through the newline (nothing else may follow on the line: a comment, or anything
-else, and the lane leaves the statement to the token reader).
+(:data:`_SOURCE`), each ending where the statement does: through the ``;`` or the newline
+after it, or at the end of the text (nothing else may follow on the line: after a comment,
+or anything else, the lane leaves the statement to the token reader).
 
 The lane builds what the token reader would build there, node for node and position for
 position, or nothing at all: :func:`statement` returns None (having changed nothing)
@@ -87,6 +87,7 @@ def ready() -> bool:
         except re.error:  # pragma: no cover - Python 3.10
             _ready = False
     return _ready
+
 
 _NUMS: dict = {}   # k → the expression of k numbers in a row (None: 1, one captured)
 
