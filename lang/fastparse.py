@@ -26,6 +26,7 @@ from .fastnodes import (_AbsLoc, _Affix, _Assign, _Comment, _MacroCall, _Name, _
                         _Number, _Op, _Param, _Pop, _Pos, _Register, _RelLoc, _Store,
                         _TransLit, check_makers)
 from .fastwords import INNER_WORDS, READERS, Bail, Words
+from . import fastlane as _fastlane
 from .fileio import package_text
 
 # The grammar's regular-expression terminals and ignored text, as this module reads them.  If
@@ -54,6 +55,8 @@ TERMINALS = (
 # The keywords this module parses (each where the grammar has it): the statement words of
 # fastwords.READERS, and the words inside statements.
 HANDLED = frozenset(READERS) | INNER_WORDS | {"macro", "end", "v", "t"}
+# Whether whole simple statements are read by lang/fastlane.py (tests turn it off to compare)
+LANE = True
 _grammar: tuple | None = None   # (fast path on?, the grammar's keywords)
 
 
@@ -98,32 +101,24 @@ _TOKEN = re.compile(r"""[ \t\f\r]*(?:
 |(?P<STRING>"[^"\n]*")
 |(?P<END>\Z)
 )""", re.VERBOSE)
-# Three or six numbers in a row (a vector's or a trans's literal), read in one match: each is
-# the NUMBER token the master expression reads there (no alternative before NUMBER can start
-# with a digit, a sign or a point), and an atomic group never gives back what it took, so the
-# match splits the text into the same tokens (Python 3.11's atomic groups; without them, off).
-# Compiled when first needed (a millisecond at start-up).
-_NUM = r"[ \t\f\r]*(?>([+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?))"
-_NUMS: dict = {}     # 3 or 6 → the expression of that many numbers in a row, or None
-
-
-def _numbers_re(k: int):
-    try:
-        return re.compile(_NUM * k)
-    except re.error:  # pragma: no cover - Python 3.10
-        return None
+# Three or six numbers in a row (a vector's or a trans's literal) are read in one match
+# (lang/fastlane.py: numbers_re, numbers_at): each is the NUMBER token the master expression
+# reads there (no alternative before NUMBER can start with a digit, a sign or a point), and an
+# atomic group never gives back what it took, so the match splits the text into the same
+# tokens (Python 3.11's atomic groups; without them, off).  Compiled when first needed.
 _PATH = re.compile(r'[ \t\f\r]*(?:(?P<STRING>"[^"\n]*")|(?P<PATH>[^\s;{}#"]+))')
 _NUMBERISH = re.compile(r"[0-9.]")
 
 
 class _Fast(Words):
     __slots__ = ("text", "src", "i", "line", "ls", "comments", "kind", "val", "tl", "tc",
-                 "peeked", "reserved", "unknown")
+                 "peeked", "reserved", "unknown", "names")
 
     def __init__(self, text: str, src: Source, reserved: frozenset, unknown: frozenset):
         self.text, self.src = text, src
         self.reserved = reserved   # words that cannot name a part or a macro
         self.unknown = unknown     # the grammar's keywords that this module does not parse
+        self.names: dict = {}      # a NAME token's text → its parts (lang/fastlane.py)
         self.i = 0           # offset of the next character to read
         self.line = 1        # line of offset i
         self.ls = 0          # offset where that line starts
@@ -213,7 +208,17 @@ class _Fast(Words):
         of are parsed by ``fallback(text of those lines, lines before them)`` (Lark)."""
         stmts = []
         mark = (0, 1, 0, 0)   # where this line starts: offset, line, statements, comments
+        lane = None
+        if LANE and len(self.text) >= _fastlane.MIN_TEXT and _fastlane.ready():
+            lane = _fastlane.statement
         while True:
+            if lane is not None and not self.peeked:
+                stmt = lane(self)   # a whole simple statement in one or two matches
+                if stmt is not None:
+                    stmts.append(stmt)
+                    if self.ls == self.i:   # it ended its line
+                        mark = (self.i, self.line, len(stmts), len(self.comments))
+                    continue
             k = self.peek()
             if k == "NL" or k == "SEMI":
                 self.peeked = False
@@ -438,23 +443,15 @@ class _Fast(Words):
     def numbers(self, k: int) -> list | None:
         """The ``k`` Numbers of the literal that starts here, read in one match; None if the
         text there is anything else (then the atoms are read one by one)."""
-        try:
-            pattern = _NUMS[k]
-        except KeyError:
-            pattern = _NUMS[k] = _numbers_re(k)
+        pattern = _fastlane.numbers_re(k)
         if self.peeked or pattern is None:
             return None
         m = pattern.match(self.text, self.i)
         if m is None:
             return None
-        src, line, ls = self.src, self.line, self.ls
-        out = []
-        for g in range(1, pattern.groups + 1):
-            start, end = m.span(g)
-            x = float(m.group(g))
-            if x - x != 0.0:   # inf: as num() does
-                raise Bail
-            out.append(_Number(x, _Pos(src, line, start - ls + 1)))
+        out = _fastlane.numbers_at(self.text, self.i, m.end(), self.src, self.line, self.ls)
+        if out is None:    # inf: as num() does
+            raise Bail
         self.i = m.end()
         return out
 
