@@ -743,7 +743,81 @@ static PyObject *chain_restarts(ChainObject *self, PyObject *args) {
     return Py_BuildValue("(id)", r, besterr);
 }
 
+/* --- Restarts from the stored samples nearest the target and the seed ------------------ */
+
+/* restarts_near(target, seed, table_q, table_pose, k, starts, out, best, pos_tol, rot_tol,
+ * far, rho2, beta) -> (k, least error): FastIK.solve's restarts from the `k` rows of table_q
+ * (joints inside the limits) of least
+ *     |p - p_t|² + rho2 (3 - tr(R_tᵀ R)) + beta Σ w² (q - seed)²
+ * (table_pose: each row's flange pose, R row by row then p, 12 numbers), least first, then
+ * from the rows of `starts`: the iteration from each without the pull (Levenberg-Marquardt,
+ * given up after `far` steps still far), the first verified answer (error below 1e-9) into
+ * out and its number (1, 2, …) returned; -1 if none (`best` then holds the joints of the
+ * least error).  A sample near the target pose converges in a few steps where a random one
+ * mostly does not, and one near the seed ends near it. */
+#define MAXK 32
+static PyObject *chain_restarts_near(ChainObject *self, PyObject *args) {
+    PyObject *T, *S, *TQ, *TP, *St, *O, *B;
+    double pos_tol, rot_tol, rho2, beta;
+    int far, kk;
+    if (!PyArg_ParseTuple(args, "OOOOiOOOddidd", &T, &S, &TQ, &TP, &kk, &St, &O, &B, &pos_tol,
+                          &rot_tol, &far, &rho2, &beta))
+        return NULL;
+    const Chain *c = &self->c;
+    int n = c->n, r = -1;
+    Buf bt, bs, btq, btp, bst, bo, bb;
+    bs.ok = btq.ok = btp.ok = bst.ok = bo.ok = bb.ok = 0;
+    if (get(T, &bt, 16, 0) || get(S, &bs, n, 0) || get(TQ, &btq, -1, 0) || get(TP, &btp, -1, 0)
+        || get(St, &bst, -1, 0) || get(O, &bo, n, 1) || get(B, &bb, n, 1)) {
+        rel(&bt); rel(&bs); rel(&btq); rel(&btp); rel(&bst); rel(&bo); rel(&bb);
+        return NULL;
+    }
+    const double *Tt = (const double *)bt.b.buf, *seed = (const double *)bs.b.buf,
+                 *tq = (const double *)btq.b.buf, *tp = (const double *)btp.b.buf,
+                 *st = (const double *)bst.b.buf;
+    double *q = (double *)bo.b.buf, *best = (double *)bb.b.buf, q1[MAXJ], besterr = INFINITY,
+           w2[MAXJ];
+    Py_ssize_t nt = btq.b.len / (Py_ssize_t)(n * sizeof(double));
+    Py_ssize_t np_ = btp.b.len / (Py_ssize_t)(12 * sizeof(double));
+    Py_ssize_t m = bst.b.len / (Py_ssize_t)(n * sizeof(double));
+    if (np_ < nt) nt = np_;
+    if (kk > MAXK) kk = MAXK;
+    if (kk < 0) kk = 0;
+    for (int j = 0; j < n; j++) w2[j] = 1.0 / c->winv[j];
+    /* the kk least rows, least first (insertion into a short sorted list; the first of
+     * equal ones first) */
+    Py_ssize_t idx[MAXK];
+    double dist[MAXK];
+    int have = 0;
+    const double Rt[9] = {Tt[0], Tt[1], Tt[2], Tt[4], Tt[5], Tt[6], Tt[8], Tt[9], Tt[10]};
+    for (Py_ssize_t i = 0; i < nt && kk > 0; i++) {
+        const double *P = tp + 12 * i, *Q = tq + n * i;
+        double dx = P[9] - Tt[3], dy = P[10] - Tt[7], dz = P[11] - Tt[11], tr = 0.0, jd = 0.0;
+        for (int j = 0; j < 9; j++) tr += P[j] * Rt[j];
+        for (int j = 0; j < n; j++) jd += w2[j] * (Q[j] - seed[j]) * (Q[j] - seed[j]);
+        double dd = dx * dx + dy * dy + dz * dz + rho2 * (3.0 - tr) + beta * jd;
+        if (have == kk && !(dd < dist[kk - 1])) continue;
+        int j = have < kk ? have++ : kk - 1;
+        while (j > 0 && dist[j - 1] > dd) { dist[j] = dist[j - 1]; idx[j] = idx[j - 1]; j--; }
+        dist[j] = dd; idx[j] = i;
+    }
+    for (Py_ssize_t k = 0; k < have + m; k++) {
+        const double *start = k < have ? tq + idx[k] * n : st + (k - have) * n;
+        double err = descend(c, Tt, start, NULL, 1, far, q1);
+        if (err < 1e-9 && verified(c, q1, Tt, pos_tol, rot_tol)) {
+            memcpy(q, q1, n * sizeof(double));
+            r = (int)k + 1;
+            break;
+        }
+        if (err < besterr) { besterr = err; memcpy(best, q1, n * sizeof(double)); }
+    }
+    rel(&bt); rel(&bs); rel(&btq); rel(&btp); rel(&bst); rel(&bo); rel(&bb);
+    return Py_BuildValue("(id)", r, besterr);
+}
+
 static PyMethodDef chain_methods[] = {
+    {"restarts_near", (PyCFunction)chain_restarts_near, METH_VARARGS,
+     "restarts_near(target, seed, table_q, table_pose, k, starts, out, best, pos_tol, rot_tol, far, rho2, beta) -> (k, least error)"},
     {"restarts", (PyCFunction)chain_restarts, METH_VARARGS,
      "restarts(target, seed, starts, out, best, pos_tol, rot_tol) -> the restart that solved, or -1"},
     {"null", (PyCFunction)chain_null, METH_VARARGS,

@@ -16,8 +16,11 @@ self-motion (a fixed point has e = 0 and s - q in the row space of J: no nearer 
 along the self-motion).  Far from the target (a far seed) it is Levenberg-Marquardt (λ grows
 with the error, no pull) until the pose is near, then the pull as above.  Joints are clipped
 to their limits at every step.  A solve that does not converge (a limit in the way, a
-singularity) restarts from random joints inside the limits (a fixed generator, so that the
-answer does not depend on history).  Each answer is verified: within 1e-6 inch and 1e-4° of
+singularity) restarts: first from the few of a thousand stored joint vectors (drawn once
+inside the limits by a fixed generator) whose flange poses are nearest the target and whose
+joints are nearest the seed, then from random joints inside the limits (a fixed generator, so
+that the answer does not depend on history); a restart's answer is where its iteration ends
+(not pulled to the seed: its start was chosen near the seed).  Each answer is verified: within 1e-6 inch and 1e-4° of
 the target, every joint inside its limits.
 """
 from __future__ import annotations
@@ -64,6 +67,13 @@ ITERATIONS = 60
 RESTART_STEPS = 20
 #: The FR3: steps from the seed still far from the pose after which the closed form goes on.
 FAR_STEPS = 10
+#: Restarts: joints drawn once inside the limits (a fixed generator) with their flange poses,
+#: and how many of them, the nearest the target and the seed, are tried before random joints.
+TABLE, NEAREST = 1000, 8
+#: … "nearest": |Δp|² + (RHO·reach)² (3 - tr(R_tᵀR)) + (BETA·reach)² Σ w²(q - seed)², the reach
+#: the chain's length (m): a turn of the flange counts as RHO·reach of its travel, a joint's
+#: turn away from the seed as BETA·reach (measured on the FR3: fewest steps, answers nearest).
+RHO, BETA = 0.2, 0.07
 _F64 = np.dtype(np.float64)
 _LOCAL = pin.ReferenceFrame.LOCAL
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -210,6 +220,39 @@ class FastIK:
             have = self._start_rows = np.array(list(it)).reshape(n, self.n)
         return np.ascontiguousarray(have[:n])
 
+    def _table(self) -> tuple[np.ndarray, np.ndarray]:
+        """The restarts' stored samples (made once): TABLE joint vectors inside the limits (a
+        fixed generator), and each one's flange pose as 12 numbers (R row by row, then p);
+        and the weights of "nearest" (see RHO)."""
+        have = getattr(self, "_table_rows", None)
+        if have is None:
+            L = self._reach()
+            self._rho2, self._beta2 = (RHO * L) ** 2, (BETA * L) ** 2
+            rng = np.random.default_rng(2740)
+            tq = rng.uniform(self._draw_lo, self._draw_hi, (TABLE, self.n))
+            tp = np.empty((TABLE, 12))
+            for i, q in enumerate(tq):
+                M = self.fk(q)
+                tp[i, :9], tp[i, 9:] = M[:3, :3].ravel(), M[:3, 3]
+            have = self._table_rows = (np.ascontiguousarray(tq), tp)
+        return have
+
+    def _reach(self) -> float:
+        """The chain's length (m): its joints' and flange's offsets along it."""
+        model = self.model
+        reach = sum(float(np.linalg.norm(model.jointPlacements[i].translation))
+                    for i in range(1, model.njoints))
+        return reach + float(np.linalg.norm(model.frames[self.frame].placement.translation))
+
+    def _nearest_rows(self, target: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        """The NEAREST stored samples nearest ``target`` and ``seed`` (see TABLE), nearest
+        first (the compiled restarts choose them so too)."""
+        tq, tp = self._table()
+        d = (np.sum((tp[:, 9:] - target[:3, 3]) ** 2, axis=1)
+             + self._rho2 * (3.0 - tp[:, :9] @ target[:3, :3].ravel())
+             + self._beta2 * np.sum(self.weights ** 2 * (tq - seed) ** 2, axis=1))
+        return tq[np.argsort(d, kind="stable")[:NEAREST]]
+
     #: Steps from the seed still far from the target after which :meth:`quick` gives up.
     _far = ITERATIONS
 
@@ -336,21 +379,24 @@ class FastIK:
                 best, best_q = err, q
             if n:
                 q, q_best = np.empty(self.n), np.empty(self.n)
-                k, err = self._c.restarts(np.ascontiguousarray(target, float), seed,
-                                          self._starts(n), q, q_best, IK_POS_TOL, IK_ROT_TOL,
-                                          RESTART_STEPS)
+                tq, tp = self._table()
+                k, err = self._c.restarts_near(
+                    np.ascontiguousarray(target, float), np.ascontiguousarray(seed, float),
+                    tq, tp, NEAREST, self._starts(n), q, q_best, IK_POS_TOL, IK_ROT_TOL,
+                    RESTART_STEPS, self._rho2, self._beta2)
                 if k > 0:
                     return q, None
                 if err < best:
                     best_q = q_best
             return None, self.errors(best_q, target)
-        for k, start in enumerate(starts(seed, self._draw_lo, self._draw_hi, n)):
+        tries = list(starts(seed, self._draw_lo, self._draw_hi, n))
+        if n:   # (the compiled restarts' order: the nearest stored samples first)
+            tries[1:1] = list(self._nearest_rows(target, seed))
+        for k, start in enumerate(tries):
             if k == 0 and not _first:
                 continue
-            q, err = self._descend(target, start, seed if k == 0 else None, limits)
-            if k and err < 1e-6:
-                # a restart reached the pose: now the nearest solution to the seed from there
-                q, err = self._descend(target, q, seed, limits)
+            q, err = self._descend(target, start, seed if k == 0 else None, limits,
+                                   ITERATIONS if k == 0 else RESTART_STEPS)
             if err < 1e-9 and (not limits or self.verified(q, target)):
                 return q, None
             if err < best:
