@@ -705,44 +705,6 @@ static int verified(const Chain *c, const double *q, const double *Tt, double po
            && sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]) <= rot_tol;
 }
 
-/* restarts(target, seed, starts, out, best, pos_tol, rot_tol, far) -> (k, least error): FastIK.solve's loop over
- * its restarts (k = 1, 2, …: the rows of `starts`): the iteration from each without the pull;
- * if it reached the pose (error below 1e-6), again from there pulled to the seed; the first
- * verified answer (error below 1e-9) into out and its k returned.  -1 if none: then `best`
- * holds the joints of the least error. */
-static PyObject *chain_restarts(ChainObject *self, PyObject *args) {
-    PyObject *T, *S, *St, *O, *B;
-    double pos_tol, rot_tol;
-    int far;
-    if (!PyArg_ParseTuple(args, "OOOOOddi", &T, &S, &St, &O, &B, &pos_tol, &rot_tol, &far))
-        return NULL;
-    const Chain *c = &self->c;
-    int n = c->n, r = -1;
-    Buf bt, bs, bst, bo, bb;
-    bs.ok = bst.ok = bo.ok = bb.ok = 0;
-    if (get(T, &bt, 16, 0) || get(S, &bs, n, 0) || get(St, &bst, -1, 0) || get(O, &bo, n, 1)
-        || get(B, &bb, n, 1)) {
-        rel(&bt); rel(&bs); rel(&bst); rel(&bo); rel(&bb);
-        return NULL;
-    }
-    const double *Tt = (const double *)bt.b.buf, *seed = (const double *)bs.b.buf,
-                 *st = (const double *)bst.b.buf;
-    double *q = (double *)bo.b.buf, *best = (double *)bb.b.buf, q1[MAXJ], besterr = INFINITY;
-    Py_ssize_t m = bst.b.len / (Py_ssize_t)(n * sizeof(double));
-    for (Py_ssize_t k = 0; k < m; k++) {
-        double err = descend(c, Tt, st + k * n, NULL, 1, far, q1);
-        if (err < 1e-6) err = descend(c, Tt, q1, seed, 1, ITERATIONS, q1);
-        if (err < 1e-9 && verified(c, q1, Tt, pos_tol, rot_tol)) {
-            memcpy(q, q1, n * sizeof(double));
-            r = (int)k + 1;
-            break;
-        }
-        if (err < besterr) { besterr = err; memcpy(best, q1, n * sizeof(double)); }
-    }
-    rel(&bt); rel(&bs); rel(&bst); rel(&bo); rel(&bb);
-    return Py_BuildValue("(id)", r, besterr);
-}
-
 /* --- Restarts from the stored samples nearest the target and the seed ------------------ */
 
 /* restarts_near(target, seed, table_q, table_pose, k, starts, out, best, pos_tol, rot_tol,
@@ -753,7 +715,7 @@ static PyObject *chain_restarts(ChainObject *self, PyObject *args) {
  * from the rows of `starts`: the iteration from each without the pull (Levenberg-Marquardt,
  * given up after `far` steps still far), the first verified answer (error below 1e-9) into
  * out and its number (1, 2, …) returned; -1 if none (`best` then holds the joints of the
- * least error).  A sample near the target pose converges in a few steps where a random one
+ * least error; out and best may be one buffer).  The seed is clipped to the limits.  A sample near the target pose converges in a few steps where a random one
  * mostly does not, and one near the seed ends near it. */
 #define MAXK 32
 static PyObject *chain_restarts_near(ChainObject *self, PyObject *args) {
@@ -772,11 +734,13 @@ static PyObject *chain_restarts_near(ChainObject *self, PyObject *args) {
         rel(&bt); rel(&bs); rel(&btq); rel(&btp); rel(&bst); rel(&bo); rel(&bb);
         return NULL;
     }
-    const double *Tt = (const double *)bt.b.buf, *seed = (const double *)bs.b.buf,
+    const double *Tt = (const double *)bt.b.buf, *sd = (const double *)bs.b.buf,
                  *tq = (const double *)btq.b.buf, *tp = (const double *)btp.b.buf,
                  *st = (const double *)bst.b.buf;
     double *q = (double *)bo.b.buf, *best = (double *)bb.b.buf, q1[MAXJ], besterr = INFINITY,
-           w2[MAXJ];
+           w2[MAXJ], seed[MAXJ];
+    for (int j = 0; j < n; j++)   /* (the seed clipped to the limits) */
+        seed[j] = sd[j] < c->lo[j] ? c->lo[j] : (sd[j] > c->hi[j] ? c->hi[j] : sd[j]);
     Py_ssize_t nt = btq.b.len / (Py_ssize_t)(n * sizeof(double));
     Py_ssize_t np_ = btp.b.len / (Py_ssize_t)(12 * sizeof(double));
     Py_ssize_t m = bst.b.len / (Py_ssize_t)(n * sizeof(double));
@@ -818,8 +782,6 @@ static PyObject *chain_restarts_near(ChainObject *self, PyObject *args) {
 static PyMethodDef chain_methods[] = {
     {"restarts_near", (PyCFunction)chain_restarts_near, METH_VARARGS,
      "restarts_near(target, seed, table_q, table_pose, k, starts, out, best, pos_tol, rot_tol, far, rho2, beta) -> (k, least error)"},
-    {"restarts", (PyCFunction)chain_restarts, METH_VARARGS,
-     "restarts(target, seed, starts, out, best, pos_tol, rot_tol) -> the restart that solved, or -1"},
     {"null", (PyCFunction)chain_null, METH_VARARGS,
      "null(q, out) -> 0 (the self-motion's direction, n7 = 1, in out) or -1"},
     {"step", (PyCFunction)chain_step, METH_VARARGS,

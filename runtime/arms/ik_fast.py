@@ -255,6 +255,8 @@ class FastIK:
 
     #: Steps from the seed still far from the target after which :meth:`quick` gives up.
     _far = ITERATIONS
+    #: Whether :meth:`quick` goes on with the restarts (FrankaIK: with its closed form).
+    _restarts_in_quick = True
 
     def quick(self, target, seed) -> np.ndarray | None:
         """:meth:`solve`'s common case in one compiled call: a float64 4x4 target that is a
@@ -275,7 +277,19 @@ class FastIK:
         r = c.quick(target, seed, self._far, q, IK_POS_TOL, IK_ROT_TOL)
         if r == 1:
             return q
-        if r == 0:   # the rest of the solve (as the general path would make it)
+        if r == 0 and self._restarts_in_quick:   # the restarts, as solve makes them
+            q_best = np.empty(self.n)
+            tq, tp = self._table()
+            k, err = c.restarts_near(target, seed, tq, tp, NEAREST, self._starts(self.restarts),
+                                     q_best, q_best, IK_POS_TOL, IK_ROT_TOL, RESTART_STEPS,
+                                     self._rho2, self._beta2)
+            if k > 0:
+                return q_best
+            target = as_pose(target)
+            best = min(self.errors(q, target), self.errors(q_best, target), key=sum)
+            self._failed = (target.tobytes(), np.clip(seed, self.lower, self.upper).tobytes(),
+                            best)   # (the general path does not do it all again)
+        elif r == 0:   # the rest of the solve (as the general path would make it)
             target, seed = as_pose(target), np.clip(seed, self.lower, self.upper)
             q, best = self.solve(target, seed, _first=False)
             if q is not None:
@@ -428,6 +442,7 @@ class FrankaIK(FastIK):
         self._lo_f, self._hi_f = self.lower.tolist(), self.upper.tolist()
         self._w2 = (self.weights ** 2).tolist()
         self._far = FAR_STEPS
+        self._restarts_in_quick = False
         lo7, hi7 = self._lo_f[6], self._hi_f[6]
         self._grid = np.linspace(lo7, hi7, 25).tolist()
 
