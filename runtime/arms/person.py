@@ -10,7 +10,7 @@ import numpy as np
 
 from pointing.runtime.arms.base import ArmError, as_vector
 from pointing.runtime.arms.shaft import TIP_FREE
-from pointing.runtime.arms.touch import stanford_touch
+from pointing.runtime.arms.touch import first_solution, reach_and_first, stanford_touch_turn
 
 
 class Person:
@@ -78,6 +78,7 @@ class Person:
         u = offset / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
         seen_reach = False
         blocked: list[tuple[str, str]] = []
+        failed = []   # (the Stanford arm) each direction tried: (d, reach, first turn)
         for d in directions:
             if not self._stanford:
                 q = self._ik.solve_touch(point, d, offset, self._q)
@@ -89,12 +90,20 @@ class Person:
                     return q
                 blocked = blocked or pairs
                 continue
-            best, reach, first = stanford_touch(self, point, d, u, offset)
-            seen_reach = seen_reach or reach
+            best, reach, first_k = stanford_touch_turn(self, point, d, u, offset)
             if best is not None:
                 return best
-            if first is not None and not blocked:
-                blocked = self.collision_pairs(first)
+            failed.append((d, reach, first_k))
+        # None clear: what to say, as the former loop over the directions said it (a
+        # direction found blocked without its solutions enumerated now enumerated)
+        for d, reach, k in failed:
+            if reach is None:
+                reach, k = reach_and_first(self, point, d, u, offset)
+            seen_reach = seen_reach or reach
+            if k is not None and not blocked:   # the first solution that collides, its pairs
+                first = first_solution(self, point, d, u, offset, k)
+                if first is not None:
+                    blocked = self.collision_pairs(first)
         if not seen_reach:
             raise ArmError(f"cannot touch {self.point_text(point)}: the pointer tip cannot "
                            "reach it within the joint limits", "unreachable")

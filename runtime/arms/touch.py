@@ -29,10 +29,17 @@ TIE = 1e-9
 
 def _same_shaft(arm, offset) -> bool:
     """Whether the shaft lies on the line from the flange's origin to the tip (then it is the
-    same capsule whatever the turn about the pointer's direction)."""
+    same capsule whatever the turn about the pointer's direction); kept for the pointer's
+    last shape."""
     root = arm._shaft_root
-    return float(np.linalg.norm(np.cross(root, offset))) <= 1e-12 * (
+    key = (root.tobytes(), offset.tobytes())
+    kept = arm.__dict__.get("_same_shaft_kept")
+    if kept is not None and kept[0] == key:
+        return kept[1]
+    same = float(np.linalg.norm(np.cross(root, offset))) <= 1e-12 * (
         float(np.linalg.norm(root)) * float(np.linalg.norm(offset)) + 1e-30)
+    arm._same_shaft_kept = (key, same)
+    return same
 
 
 def _shaft_blocked(arm) -> bool:
@@ -140,7 +147,68 @@ def stanford_touch(arm, point: np.ndarray, d: np.ndarray, u: np.ndarray, offset:
     """(joints or None, whether any solution inside the limits exists, the enumeration-first
     solution's joints or None) for the pointer along ``d`` touching ``point``; ``arm`` is the
     Stanford :class:`SimulatedArm` (its current joints, limits, base, collision checks)."""
+    best, reach, first_k = stanford_touch_turn(arm, point, d, u, offset)
+    if reach is None:
+        reach, first_k = reach_and_first(arm, point, d, u, offset)
+    if best is not None or first_k is None:
+        return best, reach, None
+    return None, True, first_solution(arm, point, d, u, offset, first_k)
+
+
+def first_solution(arm, point, d, u, offset, k: int):
+    """The enumeration-first solution's joints (or None) of turn ``k``, the one whose
+    collisions a failed touch names: the former loop's first that collided."""
+    sols = arm._analytic(_pose(point, d, u, offset, k), arm._q)
+    return sols[0] if sols else None
+
+
+def reach_and_first(arm, point, d, u, offset):
+    """(whether any solution inside the limits exists, the enumeration-first solution's turn
+    or None) along ``d``: what :func:`stanford_touch_turn` says of a direction it found
+    blocked without enumerating its solutions."""
+    cands = _candidates(point, d, u, offset, arm._X_BW, arm._q, arm._lower_f, arm._upper_f)
+    return (True, cands[0][1]) if cands else (False, None)
+
+
+def _shaft_blocked_along(arm, point, d, u, offset) -> bool:
+    """With the shaft on the line from the flange's origin to the tip: whether it collides
+    with something the arm does not carry when the tip is at ``point`` and the pointer along
+    ``d`` (then every turn's every solution collides: the same capsule), checked at one
+    solution, the first turn's nearest inside the limits (plain floats).  False if that turn
+    has none or the shaft there is clear (the enumeration then decides).  (A shaft that
+    penetrates something is a collision: the same filters hold for both queries.)"""
+    ux, uy, uz = u.tolist()
+    dx, dy, dz = d.tolist()
+    ax, ay, az = uy * dz - uz * dy, uz * dx - ux * dz, ux * dy - uy * dx
+    s, c = math.sqrt(ax * ax + ay * ay + az * az), ux * dx + uy * dy + uz * dz
+    if s >= 1e-12:
+        R0 = K.rot_axis(np.array([ax / s, ay / s, az / s]), math.atan2(s, c))
+    elif c > 0:
+        R0 = np.eye(3)
+    else:
+        return False   # (u against d: left to the enumeration)
+    A, t = arm._X_BW[:3, :3], arm._X_BW[:3, 3]
+    RB = A @ R0
+    pB = A @ (point - R0 @ offset) + t
+    sols = K.stanford_solutions(RB.ravel().tolist(), pB.tolist(), arm._q.tolist(),
+                                arm._lower_f, arm._upper_f)
+    if not sols:
+        return False
+    arm._plant.SetPositions(arm._work_plant, arm._arm, np.array(sols[0]))
+    return _shaft_blocked(arm)
+
+
+def stanford_touch_turn(arm, point: np.ndarray, d: np.ndarray, u: np.ndarray,
+                        offset: np.ndarray):
+    """:func:`stanford_touch` with the enumeration-first solution's turn (or None) in place of
+    its joints: they only name what a touch that fails collides with, so a caller that tries
+    other directions computes them (:func:`first_solution`) only if all fail.  A direction
+    whose shaft (on the line to the tip) is blocked is found so at one solution, without the
+    enumeration: then (None, None, None), its reach and first turn unknown (see
+    :func:`reach_and_first`)."""
     q_now = arm._q
+    if _same_shaft(arm, offset) and _shaft_blocked_along(arm, point, d, u, offset):
+        return None, None, None
     lo, hi = arm._lower_f, arm._upper_f
     X_BW = arm._X_BW
     cands = _candidates(point, d, u, offset, X_BW, q_now, lo, hi)
@@ -182,5 +250,4 @@ def stanford_touch(arm, point: np.ndarray, d: np.ndarray, u: np.ndarray, offset:
         best, best_cost, best_k = qp, exact, k
     if best is not None:
         return best, True, None
-    sols = arm._analytic(_pose(point, d, u, offset, first_k), q_now)
-    return None, True, (sols[0] if sols else None)
+    return None, True, first_k

@@ -1,0 +1,17 @@
+{ AL declarations written by the pointing system (Grossman & Taylor, AIM-274)
+  for the structure at WORLD; lengths in inches, angles in degrees }
+
+FRAME BRACKET, BRACKET_BORE, BRACKET_HANDLE;
+
+ASSERT FORM (TYPE, BRACKET, OBJECT);
+
+ASSERT FORM (SUBPART, BRACKET, BRACKET_BORE);
+ASSERT FORM (SUBPART, BRACKET, BRACKET_HANDLE);
+
+AFFIX BRACKET_BORE TO BRACKET RIGIDLY
+    AT TRANS(ROT(X,180*DEG),VECTOR(5.1,2,0)*INCHES);
+AFFIX BRACKET_HANDLE TO BRACKET RIGIDLY
+    AT TRANS(ROT(X,180*DEG),NILVEC);
+
+{ BRACKET: construct of 3 points, no redundancy: no predicted error }
+BRACKET ← FRAME(NILROT,VECTOR(20,40,0)*INCHES);
