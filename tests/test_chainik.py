@@ -126,3 +126,50 @@ def test_a_generic_chain_solves_as_the_python_loop(fr3):
         else:
             assert best[0] > 0
     assert solved >= 17
+
+
+def test_a_far_seed_restarts_from_the_stored_samples_nearest_the_target_and_the_seed(fr3):
+    """Where the iteration from the seed fails, the compiled restarts (restarts_near) and the
+    numpy ones try the same stored samples in the same order (the nearest the target pose and
+    the seed first) and end at the same verified joints; the first attempt's answer, where it
+    succeeds, is the iteration's from the seed, to the bit."""
+    k0 = fr3._kin
+    g = FastIK(k0.model, k0.frame, k0.lower, k0.upper, k0.weights)
+    c = g._c
+    lo, hi = fr3.joint_limits
+    rng = np.random.default_rng(31)
+    restarted = first = 0
+    try:
+        for _ in range(40):
+            T = np.ascontiguousarray(g.fk(rng.uniform(lo, hi)))
+            seed = rng.uniform(lo, hi)
+            g._c = c
+            q0 = np.empty(7)
+            err = c.descend(T, seed, seed, 1, 60, q0)
+            got = g.quick(T, seed)
+            assert got is not None and g.verified(got, T)
+            if err < 1e-9 and g.verified(q0, T):
+                first += 1
+                assert got.tobytes() == q0.tobytes()
+                continue
+            restarted += 1
+            g._c = None
+            q, best = g.solve(T, seed)
+            assert q is not None and np.abs(q - got).max() < 1e-9
+    finally:
+        g._c = c
+    assert restarted >= 10 and first >= 5
+
+
+def test_the_restarts_samples_are_inside_the_limits_and_their_poses_the_chains(fr3):
+    k0 = fr3._kin
+    g = FastIK(k0.model, k0.frame, k0.lower, k0.upper, k0.weights)
+    tq, tp = g._table()
+    assert tq.shape == (1000, 7) and tp.shape == (1000, 12)
+    assert np.all(tq >= g.lower) and np.all(tq <= g.upper)
+    for i in (0, 517, 999):
+        M = g.fk(tq[i])
+        assert np.allclose(tp[i, :9], M[:3, :3].ravel(), atol=1e-15)
+        assert np.allclose(tp[i, 9:], M[:3, 3], atol=1e-15)
+    T = np.ascontiguousarray(g.fk(tq[517]))
+    assert np.array_equal(g._nearest_rows(T, tq[517])[0], tq[517])   # itself the nearest
