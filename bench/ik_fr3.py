@@ -18,6 +18,8 @@ Solvers:
 * roboticstoolbox's ``ETS.ik_LM(target, q0=seed, tol=1e-16)`` (C++), the ETS built from the
   same chain (the joint placements of the plant's FR3, its mount, the flange), our limits as
   its ``qlim``;
+* ours as any arm of 6 joints (far seeds only): bench/six_joint.urdf (a turning base, shoulder,
+  elbow and an offset wrist of three joints), ``solve_ik`` beside ``ik_LM`` on the same chain;
 * Drake's plain IK (far seeds only): ``InverseKinematics`` with a position constraint (a box of
   ±1e-6 in/√3 about the target) and an orientation constraint (1e-4°), the joint limits, the
   seed as the initial guess, ``Solve`` with its default solver and settings, once.
@@ -60,16 +62,101 @@ def _peer(kin, lo, hi, log):
         log("  roboticstoolbox-python is not installed (pip install -e '.[bench]'): no peer")
         return None
     model, ets = kin.model, None
+    turns = (rtb.ET.Rx, rtb.ET.Ry, rtb.ET.Rz)
     for i in range(1, model.njoints):
         axis = np.asarray(model.joints[i].extract().axis, float)
-        if np.abs(axis - [0.0, 0.0, 1.0]).max() > 1e-12:
-            log("  the chain's joints do not all turn about z: no peer")
+        k = int(np.argmax(np.abs(axis)))
+        if abs(axis[k] - 1.0) > 1e-12:
+            log("  the chain's joints do not all turn about +x, +y or +z: no peer")
             return None
-        e = rtb.ET.SE3(model.jointPlacements[i].homogeneous) * rtb.ET.Rz(jindex=i - 1)
+        e = rtb.ET.SE3(model.jointPlacements[i].homogeneous) * turns[k](jindex=i - 1)
         ets = e if ets is None else ets * e
     ets = ets * rtb.ET.SE3(model.frames[kin.frame].placement.homogeneous)
     ets.qlim = np.vstack([lo, hi])
     return ets
+
+
+def _passes(solvers, cases):
+    """({name: each case's least CPU time of TURNS passes}, {name: the first pass's answers}),
+    the solvers' passes in turns."""
+    times = {name: [math.inf] * len(cases) for name, _ in solvers}
+    answers: dict[str, list] = {}
+    for _ in range(TURNS):
+        for name, fn in solvers:
+            got = []
+            for k, (T, seed) in enumerate(cases):
+                t = cpu()
+                got.append(fn(T, seed))
+                times[name][k] = min(times[name][k], cpu() - t)
+            answers.setdefault(name, got)
+    return times, answers
+
+
+def _verifier(cell, flange):
+    """verified(q, T): the plant's FK of ``q`` (Drake's, not ours) within 1e-6 inch and 1e-4°
+    of ``T``, every joint inside the limits."""
+    plant = cell.plant
+    ctx = plant.CreateDefaultContext()
+    lo, hi = cell.joint_limits
+
+    def verified(q, T) -> bool:
+        if q is None or not np.all(np.isfinite(q)):
+            return False
+        plant.SetPositions(ctx, q)
+        A = flange.CalcPoseInWorld(ctx).GetAsMatrix4()
+        return (float(np.linalg.norm(A[:3, 3] - T[:3, 3])) <= POS_TOL
+                and _angle_deg(T[:3, :3].T @ A[:3, :3]) <= ANG_TOL_DEG
+                and bool(np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)))
+    return verified
+
+
+def _six_joint(quick: bool, log) -> list[Figure]:
+    """Any arm of 6 joints (bench/six_joint.urdf, the generic solver) from far seeds beside
+    ``ik_LM`` on the same chain."""
+    from pathlib import Path
+
+    from pointing.runtime.arms.base import ArmError
+    from pointing.runtime.arms.sim import SimulatedArm
+    from pointing.runtime.arms.workcell import ArmSpec
+
+    cell = SimulatedArm(arm=ArmSpec(str(Path(__file__).with_name("six_joint.urdf"))))
+    lo, hi = cell.joint_limits
+    peer = _peer(cell._kin, lo, hi, log)
+    verified = _verifier(cell, cell._arm_frame)
+
+    def ours(T, seed):
+        try:
+            return cell.solve_ik(T, seed)
+        except ArmError:
+            return None
+
+    rng = np.random.default_rng(275)
+    cases = [(np.array(cell.arm_pose(rng.uniform(lo, hi))), rng.uniform(lo, hi))
+             for _ in range(50 if quick else 1000)]
+    solvers = [("ours", ours)]
+    if peer is not None:
+        solvers.append(("rtb", lambda T, seed: np.array(peer.ik_LM(T, q0=seed, tol=1e-16).q,
+                                                        dtype=float)))
+    for _, fn in solvers:     # warm up
+        fn(*cases[0])
+    times, answers = _passes(solvers, cases)
+    rec = {}
+    for name, ts in times.items():
+        ok = sum(verified(q, T) for q, (T, _) in zip(answers[name], cases))
+        rec[name] = (ok, len(ts), median(ts) * 1e6, percentile(ts, 90) * 1e6)
+        log(f"  6-joint arm IK far seed, {name}: verified {ok}/{len(ts)}, median "
+            f"{rec[name][2]:.1f} µs, 90th pct {rec[name][3]:.1f} µs (CPU)")
+    ok, m, med, p90 = rec["ours"]
+    figs = [Figure("ik_fr3", "any arm (6-joint URDF) IK far seed: verified (%)", 100.0 * ok / m,
+                   "%", (">=", 99.9), fmt="{:.1f}", shown_target=f">= 99.9 of {m}",
+                   extra={"ok": ok, "n": m})]
+    if "rtb" in rec:
+        r_ok, r_m, r_med, r_p90 = rec["rtb"]
+        figs.append(Figure("ik_fr3", "any arm (6-joint URDF) IK far seed: median (µs, CPU)", med,
+                           "µs", ("<=", r_med), fmt="{:.1f}",
+                           shown_target=f"<= ik_LM's {r_med:.1f} (90th pct ours {p90:.0f}, "
+                                        f"ik_LM {r_p90:.0f}; ik_LM verified {r_ok}/{r_m})"))
+    return figs
 
 
 def _fk(log, cell, kin, qs) -> list[Figure]:
@@ -134,13 +221,7 @@ def ik_fr3(quick: bool, log) -> list[Figure]:
         plant.SetPositions(ctx, q)
         return flange.CalcPoseInWorld(ctx).GetAsMatrix4()
 
-    def verified(q, T) -> bool:
-        if q is None or not np.all(np.isfinite(q)):
-            return False
-        A = drake_fk(q)
-        return (float(np.linalg.norm(A[:3, 3] - T[:3, 3])) <= POS_TOL
-                and _angle_deg(T[:3, :3].T @ A[:3, :3]) <= ANG_TOL_DEG
-                and bool(np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)))
+    verified = _verifier(cell, flange)
 
     def ours(T, seed):
         try:
@@ -185,16 +266,7 @@ def ik_fr3(quick: bool, log) -> list[Figure]:
             cases.append((drake_fk(q_true), seed))
         solvers = ([("ours", ours), ("any arm", any_arm)]
                    + ([("rtb", theirs)] if peer is not None else []))
-        times = {name: [math.inf] * n for name, _ in solvers}
-        answers: dict[str, list] = {}
-        for _ in range(TURNS):
-            for name, fn in solvers:
-                got = []
-                for k, (T, seed) in enumerate(cases):
-                    t = cpu()
-                    got.append(fn(T, seed))
-                    times[name][k] = min(times[name][k], cpu() - t)
-                answers.setdefault(name, got)
+        times, answers = _passes(solvers, cases)
         if mode == "far":
             times["plain"], answers["plain"] = [], []
             for T, seed in cases[: max(50, n // 5)]:
@@ -235,4 +307,4 @@ def ik_fr3(quick: bool, log) -> list[Figure]:
             figs.append(Figure("ik_fr3", f"FR3 IK {mode} seed, Drake plain IK: median (µs, CPU)",
                                d_med, "µs", None, fmt="{:.0f}",
                                shown_target=f"(verified {d_ok}/{d_m}; reference)"))
-    return figs
+    return figs + _six_joint(quick, log)

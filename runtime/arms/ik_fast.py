@@ -72,8 +72,9 @@ FAR_STEPS = 10
 TABLE, NEAREST = 1000, 8
 #: … "nearest": |Δp|² + (RHO·reach)² (3 - tr(R_tᵀR)) + (BETA·reach)² Σ w²(q - seed)², the reach
 #: the chain's length (m): a turn of the flange counts as RHO·reach of its travel, a joint's
-#: turn away from the seed as BETA·reach (measured on the FR3: fewest steps, answers nearest).
-RHO, BETA = 0.2, 0.07
+#: turn away from the seed as BETA·reach (measured on the FR3 and a 6-joint arm: more BETA
+#: ends nearer the seed, in more steps for the slowest tenth of the solves).
+RHO, BETA = 0.2, 0.05
 _F64 = np.dtype(np.float64)
 _LOCAL = pin.ReferenceFrame.LOCAL
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -181,17 +181,34 @@ def _shaft_blocked_along(arm, point, d, u, offset) -> bool:
     dx, dy, dz = d.tolist()
     ax, ay, az = uy * dz - uz * dy, uz * dx - ux * dz, ux * dy - uy * dx
     s, c = math.sqrt(ax * ax + ay * ay + az * az), ux * dx + uy * dy + uz * dz
-    if s >= 1e-12:
-        R0 = K.rot_axis(np.array([ax / s, ay / s, az / s]), math.atan2(s, c))
+    if s >= 1e-12:   # R0 = the least rotation taking u to d (Rodrigues, c = cos, s = sin)
+        x, y, z = ax / s, ay / s, az / s
+        k = 1.0 - c
+        R0 = (c + k * x * x, k * x * y - s * z, k * x * z + s * y,
+              k * x * y + s * z, c + k * y * y, k * y * z - s * x,
+              k * x * z - s * y, k * y * z + s * x, c + k * z * z)
     elif c > 0:
-        R0 = np.eye(3)
-    else:
-        return False   # (u against d: left to the enumeration)
-    A, t = arm._X_BW[:3, :3], arm._X_BW[:3, 3]
-    RB = A @ R0
-    pB = A @ (point - R0 @ offset) + t
-    sols = K.stanford_solutions(RB.ravel().tolist(), pB.tolist(), arm._q.tolist(),
-                                arm._lower_f, arm._upper_f)
+        R0 = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    else:   # u against d: a half turn about an axis across u (rot_between's)
+        x, y, z = 0.0, uz, -uy                        # u × x
+        if math.sqrt(y * y + z * z) < 1e-6:
+            x, y, z = -uz, 0.0, ux                    # u × y
+        n = math.sqrt(x * x + y * y + z * z)
+        x, y, z = x / n, y / n, z / n
+        R0 = (2 * x * x - 1, 2 * x * y, 2 * x * z, 2 * x * y, 2 * y * y - 1, 2 * y * z,
+              2 * x * z, 2 * y * z, 2 * z * z - 1)
+    (a0, a1, a2, t0), (a3, a4, a5, t1), (a6, a7, a8, t2) = arm._X_BW[:3].tolist()
+    ox, oy, oz = offset.tolist()
+    px, py, pz = point.tolist()
+    wx = px - (R0[0] * ox + R0[1] * oy + R0[2] * oz)   # the flange's origin, world
+    wy = py - (R0[3] * ox + R0[4] * oy + R0[5] * oz)
+    wz = pz - (R0[6] * ox + R0[7] * oy + R0[8] * oz)
+    RB = [a0 * R0[j] + a1 * R0[3 + j] + a2 * R0[6 + j] for j in range(3)] \
+        + [a3 * R0[j] + a4 * R0[3 + j] + a5 * R0[6 + j] for j in range(3)] \
+        + [a6 * R0[j] + a7 * R0[3 + j] + a8 * R0[6 + j] for j in range(3)]
+    pB = [a0 * wx + a1 * wy + a2 * wz + t0, a3 * wx + a4 * wy + a5 * wz + t1,
+          a6 * wx + a7 * wy + a8 * wz + t2]
+    sols = K.stanford_solutions(RB, pB, arm._q.tolist(), arm._lower_f, arm._upper_f)
     if not sols:
         return False
     arm._plant.SetPositions(arm._work_plant, arm._arm, np.array(sols[0]))
