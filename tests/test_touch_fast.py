@@ -43,8 +43,18 @@ def arm():
 
 
 @pytest.mark.parametrize("bend", [None, (0.3, 0.2, 5.8)])
-def test_the_same_touches_as_the_former_loop(arm, bend):
-    """With the pointer as built (its shaft on the line to the tip) and bent."""
+def test_the_same_touches_as_the_former_loop(arm, bend, monkeypatch):
+    """With the pointer as built (its shaft on the line to the tip) and bent; as built, some
+    directions are ruled out by their blocked shaft without their turns enumerated."""
+    from pointing.runtime.arms import touch
+
+    checked = []
+    blocked_along = touch._shaft_blocked_along
+
+    def counted(*args):
+        checked.append(blocked_along(*args))
+        return checked[-1]
+    monkeypatch.setattr(touch, "_shaft_blocked_along", counted)
     rng = np.random.default_rng(30)
     frames = arm.scene_frames()
     nominal = arm.tip_offset
@@ -76,4 +86,31 @@ def test_the_same_touches_as_the_former_loop(arm, bend):
     arm.set_q(home)
     arm.bend(nominal)
     assert found > 20 and clear_none > 5     # both kinds of outcome were compared
+    if bend is None:
+        assert sum(checked) > 5 and not all(checked)   # ruled out early, and not
+    else:
+        assert not checked                               # (a bent shaft: turn by turn)
 
+
+
+def test_a_touch_that_every_direction_blocks_says_what_the_former_loop_said(arm):
+    """Where no direction is clear, touch_q names the collision of the first direction's
+    first solution, as the former loop over the directions did (it computed that solution for
+    every direction; now only once all have failed)."""
+    from pointing.runtime.arms.base import ArmError
+
+    point = arm.scene_frames()["fiducial"][:3, 3] - np.array([0.0, 0.0, 0.02])  # in the table
+    offset = arm.tip_offset
+    u = offset / np.linalg.norm(offset)
+    arm.set_q(arm.home_q)
+    seen, blocked = False, []
+    for d in arm._touch_directions():
+        best, reach, first = stanford_touch(arm, point, d, u, offset)
+        assert best is None
+        seen = seen or reach
+        if first is not None and not blocked:
+            blocked = arm.collision_pairs(first)
+    assert seen and blocked
+    with pytest.raises(ArmError) as e:
+        arm.touch_q(point)
+    assert str(e.value).endswith(f"every way of reaching it collides ({arm._pair_text(blocked)})")
