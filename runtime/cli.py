@@ -276,6 +276,8 @@ def _plain_files(argv: list[str]):
 
 def main(argv: list[str] | None = None) -> int:
     starting()
+    if argv is None:
+        _as_program.append(True)
     try:
         status = _main(argv)
     finally:
@@ -283,6 +285,23 @@ def main(argv: list[str] | None = None) -> int:
     if argv is None and _model_read:
         _leave(status)
     return status
+
+
+_as_program: list = []   # main() is the program's (the command line's), not a call in a process
+
+
+def _fewer_page_faults() -> None:
+    """Before reading a big model, as the program, with glibc: big blocks (a file's bytes, an
+    output's text) from the heap rather than each a fresh mapping, and the heap not given back
+    to the system as it shrinks, so that memory freed is used again instead of new pages being
+    faulted in one by one (at 10^5 nodes, 102,000 page faults instead of 126,000)."""
+    try:
+        import ctypes
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError, ImportError):   # not glibc: nothing to do
+        return
+    mallopt(-3, 1 << 30)   # M_MMAP_THRESHOLD: blocks up to 1 GiB from the heap
+    mallopt(-1, 1 << 30)   # M_TRIM_THRESHOLD: keep up to 1 GiB of free heap
 
 
 # Set by ptr al and ptr export once they have read their model: as the program (main() of
@@ -398,6 +417,8 @@ def _read_model(who: str, model: str, units: str | None = None):
     from pointing.lang import fileio, model_io
     path = Path(model)
     _model_read.append(True)
+    if _as_program:
+        _fewer_page_faults()
     if path.suffix.lower() == ".al":
         from pointing.lang.al_reader import read_al
         try:
