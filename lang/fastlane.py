@@ -70,10 +70,11 @@ _SOURCE_RE = (_G + r"""(?:
 )""" + _END)
 _HEAD = _SOURCE = None
 _ready: bool | None = None
-# Compiling the two expressions costs about 4 ms, more than the lane saves on a text shorter
-# than this (characters; the token reader reads those alone): ``ptr check`` of a line, a
-# REPL's line, a small file do not pay it.
-MIN_TEXT = 8_000
+# Compiling the two expressions costs about 3 ms, more than the lane saves on a text shorter
+# than this (characters, about 850 lines of the benchmark's scripts; the lane saves 3–4 µs a
+# statement): the token reader reads those alone, and ``ptr check`` of a line, a REPL's
+# line, a small file do not pay it.
+MIN_TEXT = 16_000
 
 
 def ready() -> bool:
