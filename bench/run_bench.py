@@ -60,18 +60,19 @@ def _run(quick: bool, log, work: Path) -> list[Figure]:
         rss = max(r["maxrss_kb"] for r in res)
         g2 = max(r["gc_collections"][2] for r in res)
         gcs = median(r["gc_seconds"] for r in res)
-        rates.append(n / t)
-        log(f"  ptr run --no-arm, {lines:,} lines, {n:,} statements: median {t:.3f} s "
-            f"({n / t:,.0f} stmt/s; CPU time {c:.3f} s, {n / c:,.0f} stmt/s; "
+        rates.append(n / c)
+        log(f"  ptr run --no-arm, {lines:,} lines, {n:,} statements: CPU median {c:.3f} s "
+            f"({n / c:,.0f} stmt/s; wall {t:.3f} s, {n / t:,.0f} stmt/s; "
             f"peak memory {rss / 1024:.0f} MB; collector {gcs:.3f} s, "
             f"{g2} full collection{'s' if g2 != 1 else ''} at most)")
-        figs.append(Figure("run", f"ptr run --no-arm, {n:,} statements (stmts/s)", n / t,
+        # By the CPU time: what the command costs, whatever else the machine is doing (CI's
+        # machine is shared: there the wall clock measured the others' work too); the wall
+        # clock of the same runs beside it (on a quiet machine the two agree).
+        figs.append(Figure("run", f"ptr run --no-arm, {n:,} statements (stmts/s, CPU)", n / c,
                            "stmt/s", (">=", TARGET),
                            extra={"lines": lines, "statements": n, "runs": res}))
-        # The same runs by their CPU time: what the command costs, whatever else the machine
-        # is doing (on a quiet machine the two agree); information beside the figure above.
-        figs.append(Figure("run", f"  the same, by CPU time (stmts/s)", n / c, "stmt/s", None,
-                           shown_target="(CPU time of the same runs)"))
+        figs.append(Figure("run", f"  the same, by the wall clock (stmts/s)", n / t, "stmt/s",
+                           None, shown_target="(wall clock of the same runs)"))
     figs.append(Figure("run", f"flatness: {plan[-1][0]:,} vs {plan[0][0]:,} lines (ratio)",
                        rates[-1] / rates[0], "", (">=", FLAT), fmt="{:.2f}",
                        shown_target=f">= {FLAT:.2f} (flat)"))
