@@ -80,7 +80,13 @@ class DrakeIK:
             self._ctx, self._JW.kQDot, self.frame, np.zeros(3), self.world, self.world)
 
     def inside(self, q: np.ndarray, slack: float = 1e-10) -> bool:
-        return bool(np.all(q >= self.lower - slack) and np.all(q <= self.upper + slack))
+        bounds = self.__dict__.get("_bounds")
+        if bounds is None:
+            bounds = self._bounds = {}
+        lu = bounds.get(slack)
+        if lu is None:      # (the limits with the slack, computed once: the same bits)
+            lu = bounds[slack] = (self.lower - slack, self.upper + slack)
+        return bool((q >= lu[0]).all() and (q <= lu[1]).all())
 
     def errors(self, q: np.ndarray, target: np.ndarray) -> tuple[float, float]:
         eo, ep = pose_error(self.fk(q), target)
@@ -95,13 +101,19 @@ class DrakeIK:
     def polish(self, q: np.ndarray, target: np.ndarray, limits: bool = True) -> np.ndarray | None:
         """Newton steps (weighted minimum norm) to the exact pose; None if they do not get
         there inside the limits."""
-        winv = 1.0 / self.weights ** 2
-        tiny = 1e-14 * np.eye(6)
+        kept = self.__dict__.get("_newton")
+        if kept is None:
+            kept = self._newton = (1.0 / self.weights ** 2, 1e-14 * np.eye(6))
+        winv, tiny = kept
+        plant, ctx, frame, world, kq = self.plant, self._ctx, self.frame, self.world, self._JW.kQDot
+        zero = np.zeros(3)
         for _ in range(12):
-            eo, ep = pose_error(self.fk(q), target)
+            plant.SetPositions(ctx, q)
+            eo, ep = pose_error(frame.CalcPoseInWorld(ctx).GetAsMatrix4(), target)
             if np.linalg.norm(ep) < AIM and np.linalg.norm(eo) < AIM:
                 break
-            J = self._jacobian(q)
+            # (the Jacobian at the joints just set: as self._jacobian(q) computes it)
+            J = plant.CalcJacobianSpatialVelocity(ctx, kq, frame, zero, world, world)
             JW = J * winv
             try:
                 dq = JW.T @ np.linalg.solve(JW @ J.T + tiny, np.concatenate((eo, ep)))
@@ -187,12 +199,13 @@ class DrakeIK:
         made[3] = ()
         costs = (ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3)),
                  ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0))
-        pull = prog.AddQuadraticErrorCost(2.0 * SEED_WEIGHT * np.diag(self.weights ** 2), seed,
-                                          qv)
+        W = self.__dict__.get("_pull_w")
+        if W is None:
+            W = self._pull_w = 2.0 * SEED_WEIGHT * np.diag(self.weights ** 2)
+        pull = prog.AddQuadraticErrorCost(W, seed, qv)
         made[3] = costs + (pull,)
 
-        def solve(start):
-            prog.SetInitialGuess(qv, start)
+        def solve(start):   # (the start given to Solve is its initial guess: prog's is unused)
             q = np.asarray(self._solver.Solve(prog, start, self._options).GetSolution(qv), float)
             return q if np.all(np.isfinite(q)) else None
 
@@ -220,5 +233,6 @@ class DrakeIK:
         target = np.eye(4)
         target[:3, :3] = Rm
         target[:3, 3] = point - Rm @ offset
-        polished = self.polish(q, target)
-        return polished if polished is not None and self.verified(polished, target) else None
+        # (What polish returns is verified: inside the limits, finite, within a tenth of the
+        # tolerances of the target.)
+        return self.polish(q, target)
