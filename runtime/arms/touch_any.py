@@ -42,6 +42,8 @@ EXACT = 1e-10
 #: Newton steps towards the first program's minimum before the Gauss-Newton steps onto the
 #: pose (any configuration holding the tip there will do: this only brings it near).
 STEPS = 40
+#: The steps after which the shaft is looked at first (where it is blocked, often enough).
+FIRST = 10
 
 
 def out_of_reach(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
@@ -69,10 +71,21 @@ def shaft_blocked(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> 
     f = np.ascontiguousarray
     point, d, offset = f(point, float), f(d, float), f(offset, float)
     q0 = f(arm._q, float)
-    pull = f(2.0 * SEED_WEIGHT * ik.weights ** 2, float)
-    q1, q = np.empty(len(q0)), np.empty(len(q0))
-    c.touch_min(point, d, offset, pull, q0, q0, q1, STEPS)
-    if not c.touch_near(point, d, offset, q1, q) < EXACT:
+    pull = ik.__dict__.get("_touch_pull")
+    if pull is None:
+        pull = ik._touch_pull = f(2.0 * SEED_WEIGHT * ik.weights ** 2, float)
+    n = len(q0)
+    q1, q2, q = np.empty(n), np.empty(n), np.empty(n)
+    # FIRST steps, then the rest from there: touch_min's steps depend on the joints alone, so
+    # these are the STEPS steps, to the bit.  Where FIRST already show the shaft blocked (an
+    # exact touch, the shaft in it), the rest are not needed.
+    c.touch_min(point, d, offset, pull, q0, q0, q1, FIRST)
+    if c.touch_near(point, d, offset, q1, q) < EXACT:
+        arm._plant.SetPositions(arm._work_plant, arm._arm, q)
+        if _shaft_blocked(arm, DEPTH):
+            return True
+    c.touch_min(point, d, offset, pull, q0, q1, q2, STEPS - FIRST)
+    if not c.touch_near(point, d, offset, q2, q) < EXACT:
         return False
     arm._plant.SetPositions(arm._work_plant, arm._arm, q)
     return _shaft_blocked(arm, DEPTH)
