@@ -34,7 +34,7 @@ AIM = 1e-12
 def rot_log(R: np.ndarray) -> np.ndarray:
     """The rotation vector (axis * angle) of rotation matrix R."""
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = 0.5 * np.linalg.norm(w)
+    s = 0.5 * math.sqrt(w.dot(w))     # (np.linalg.norm(w)'s own arithmetic, without its checks)
     c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
     angle = math.atan2(s, c)
     if s < 1e-12 and c > 0:
@@ -68,7 +68,7 @@ def rot_between(u: np.ndarray, d: np.ndarray) -> np.ndarray:
     d0, d1, d2 = d
     # (np.cross(u, d)'s products and differences, one by one: the same bits, 20 µs less)
     axis = np.array([u1 * d2 - u2 * d1, u2 * d0 - u0 * d2, u0 * d1 - u1 * d0], float)
-    s, c = np.linalg.norm(axis), float(u @ d)
+    s, c = math.sqrt(axis.dot(axis)), float(u @ d)   # (np.linalg.norm(axis), the same bits)
     if s < 1e-12:
         if c > 0:
             return np.eye(3)

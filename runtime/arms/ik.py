@@ -90,7 +90,7 @@ class DrakeIK:
 
     def errors(self, q: np.ndarray, target: np.ndarray) -> tuple[float, float]:
         eo, ep = pose_error(self.fk(q), target)
-        return float(np.linalg.norm(ep)), float(np.linalg.norm(eo))
+        return math.sqrt(ep.dot(ep)), math.sqrt(eo.dot(eo))   # (np.linalg.norm's arithmetic)
 
     def verified(self, q: np.ndarray | None, target: np.ndarray) -> bool:
         if q is None or not np.all(np.isfinite(q)) or not self.inside(q, 1e-12):
@@ -110,7 +110,7 @@ class DrakeIK:
         for _ in range(12):
             plant.SetPositions(ctx, q)
             eo, ep = pose_error(frame.CalcPoseInWorld(ctx).GetAsMatrix4(), target)
-            if np.linalg.norm(ep) < AIM and np.linalg.norm(eo) < AIM:
+            if math.sqrt(ep.dot(ep)) < AIM and math.sqrt(eo.dot(eo)) < AIM:   # (their norms)
                 break
             # (the Jacobian at the joints just set: as self._jacobian(q) computes it)
             J = plant.CalcJacobianSpatialVelocity(ctx, kq, frame, zero, world, world)
