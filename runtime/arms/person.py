@@ -15,6 +15,19 @@ from pointing.runtime.arms.touch import (_same_shaft, first_solution, reach_and_
 from pointing.runtime.arms.touch_any import out_of_reach, shaft_blocked
 
 
+#: :meth:`Person._touch_directions`, made once (read-only arrays: every touch tries them).
+_DIRECTIONS: tuple = ()
+
+
+def _directions() -> tuple:
+    global _DIRECTIONS
+    made = tuple(Person._touch_directions())
+    for d in made:
+        d.setflags(write=False)
+    _DIRECTIONS = made
+    return made
+
+
 class Person:
     """What the simulated person does with the arm and the pointer."""
 
@@ -56,7 +69,7 @@ class Person:
         if not (sigma >= 0 and math.isfinite(sigma)):
             raise ArmError(f"the pointing noise must be >= 0, not {noise_sigma!r}", "input")
         if direction is None:
-            directions = self._touch_directions()
+            directions = _DIRECTIONS or _directions()
         else:
             d = as_vector(direction, 3, "the pointer's direction")
             if np.linalg.norm(d) < 1e-9:

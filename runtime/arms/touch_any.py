@@ -28,6 +28,8 @@ over too: there the optimiser finds nothing, which changes nothing in the loop.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pointing.runtime.arms.ik import SEED_WEIGHT
@@ -55,8 +57,9 @@ def out_of_reach(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> b
         origin = np.empty(3)
         reach = ik._reach = (origin, ik.chain.reach(origin))
     origin, r = reach
-    flange = point - float(np.linalg.norm(offset)) * d
-    return float(np.linalg.norm(flange - origin)) > r + 1e-6
+    flange = point - math.sqrt(offset.dot(offset)) * d    # (np.linalg.norm's arithmetic)
+    v = flange - origin
+    return math.sqrt(v.dot(v)) > r + 1e-6
 
 
 def shaft_blocked(arm, point: np.ndarray, d: np.ndarray, offset: np.ndarray) -> bool:
