@@ -444,29 +444,45 @@ static PyObject *py_fr3_solutions(PyObject *mod, PyObject *args) {
     return list;
 }
 
+/* Of the k solutions in sols, the index of the nearest ``near`` (weighted by w2, the first
+ * of equal ones: ik_fast.py's FrankaIK._pick, its sum in its order); -1 if there is none. */
+static int fr3_pick(double (*sols)[7], int k, const double *near, const double *w2) {
+    int best = -1;
+    double best_d = INFINITY;
+    for (int i = 0; i < k; i++) {
+        double d = 0.0;
+        for (int j = 0; j < 7; j++) {
+            double x = sols[i][j] - near[j];
+            d += w2[j] * x * x;
+        }
+        if (d < best_d) { best = i; best_d = d; }
+    }
+    return best;
+}
+
+/* The nearest ``near`` of fr3_solutions(r, p, q7, lo, hi) into out; 0 if there is none. */
+static int fr3_nearest(const double *r, const double *p, double q7, const double *lo,
+                       const double *hi, const double *near, const double *w2, double *out) {
+    double sols[8][7];
+    int k = fr3_solutions(r, p, q7, lo, hi, sols), best = fr3_pick(sols, k, near, w2);
+    if (best < 0) return 0;
+    memcpy(out, sols[best], 7 * sizeof(double));
+    return 1;
+}
+
 /* fr3_nearest(R, p, q7, lo, hi, near, w2): of fr3_solutions(R, p, q7, lo, hi) the nearest
  * ``near`` (weighted by w2, the first of equal ones), as a list; None if there is none
  * (ik_fast.py's FrankaIK._pick of the solutions, in one call). */
 static PyObject *py_fr3_nearest(PyObject *mod, PyObject *args) {
     PyObject *R, *P, *L, *H, *N, *W;
-    double q7, r[9], p[3], lo[7], hi[7], near[7], w2[7], out[8][7];
+    double q7, r[9], p[3], lo[7], hi[7], near[7], w2[7], out[7];
     if (!PyArg_ParseTuple(args, "OOdOOOO", &R, &P, &q7, &L, &H, &N, &W)) return NULL;
     if (pose_limits(R, P, L, H, r, p, lo, hi) || floats(N, near, 7) || floats(W, w2, 7))
         return NULL;
-    int k = fr3_solutions(r, p, q7, lo, hi, out), best = -1;
-    double best_d = INFINITY;
-    for (int i = 0; i < k; i++) {
-        double d = 0.0;
-        for (int j = 0; j < 7; j++) {
-            double x = out[i][j] - near[j];
-            d += w2[j] * x * x;
-        }
-        if (d < best_d) { best = i; best_d = d; }
-    }
-    if (best < 0) Py_RETURN_NONE;
+    if (!fr3_nearest(r, p, q7, lo, hi, near, w2, out)) Py_RETURN_NONE;
     PyObject *sol = PyList_New(7);
     if (!sol) return NULL;
-    for (int j = 0; j < 7; j++) PyList_SET_ITEM(sol, j, PyFloat_FromDouble(out[best][j]));
+    for (int j = 0; j < 7; j++) PyList_SET_ITEM(sol, j, PyFloat_FromDouble(out[j]));
     return sol;
 }
 
@@ -875,6 +891,64 @@ done:
     return PyLong_FromLong(r);
 }
 
+/* The least weighted step from q that the Jacobian at q says reaches the target (1e-14 of
+ * damping) into dq: 0, or -1 if it cannot say. */
+static int least_step(const Chain *c, const double *Tt, const double *q, double *dq) {
+    int n = c->n;
+    double e[6], J[6][MAXJ], A[6][6], y[6];
+    error_jac(c, q, Tt, e, J, 1);
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j <= i; j++) {
+            double s = 0.0;
+            for (int m = 0; m < n; m++) s += J[i][m] * c->winv[m] * J[j][m];
+            A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
+        }
+    if (chol_solve(A, e, y, 6)) return -1;
+    for (int m = 0; m < n; m++) {
+        double s = 0.0;
+        for (int i = 0; i < 6; i++) s += J[i][m] * y[i];
+        dq[m] = c->winv[m] * s;
+    }
+    return 0;
+}
+
+/* The self-motion's direction x at q of a 7-joint chain (J x = 0, x7 = 1: J's first six
+ * columns solved against the seventh, by Gaussian elimination with partial pivoting): 0, or
+ * -1 at a singularity. */
+static int null7(const Chain *c, const double *q, double *x) {
+    double R[9], p[3], z[MAXJ][3], o[MAXJ][3], M[6][7];
+    fk(c, q, R, p, z, o);
+    for (int i = 0; i < 7; i++) {
+        const double *w = z[i];
+        if (c->prismatic[i]) {
+            M[0][i] = w[0]; M[1][i] = w[1]; M[2][i] = w[2]; M[3][i] = M[4][i] = M[5][i] = 0.0;
+        } else {
+            double rx = p[0] - o[i][0], ry = p[1] - o[i][1], rz = p[2] - o[i][2];
+            M[0][i] = w[1] * rz - w[2] * ry; M[1][i] = w[2] * rx - w[0] * rz;
+            M[2][i] = w[0] * ry - w[1] * rx;
+            M[3][i] = w[0]; M[4][i] = w[1]; M[5][i] = w[2];
+        }
+    }
+    for (int i = 0; i < 6; i++) M[i][6] = -M[i][6];     /* the right-hand side */
+    for (int k = 0; k < 6; k++) {
+        int piv = k;
+        for (int i = k + 1; i < 6; i++) if (fabs(M[i][k]) > fabs(M[piv][k])) piv = i;
+        if (!(fabs(M[piv][k]) > 1e-300)) return -1;
+        if (piv != k) for (int j = 0; j < 7; j++) { double t = M[k][j]; M[k][j] = M[piv][j]; M[piv][j] = t; }
+        for (int i = k + 1; i < 6; i++) {
+            double f = M[i][k] / M[k][k];
+            for (int j = k; j < 7; j++) M[i][j] -= f * M[k][j];
+        }
+    }
+    for (int i = 5; i >= 0; i--) {
+        double s = M[i][6];
+        for (int j = i + 1; j < 6; j++) s -= M[i][j] * x[j];
+        x[i] = s / M[i][i];
+    }
+    x[6] = 1.0;
+    return 0;
+}
+
 /* step(target, q, out) -> 0, or -1 if it cannot say: the least weighted step from q that
  * the Jacobian at q says reaches the target (1e-14 of damping), into out. */
 static PyObject *chain_step(ChainObject *self, PyObject *args) {
@@ -888,22 +962,7 @@ static PyObject *chain_step(ChainObject *self, PyObject *args) {
         rel(&bt); rel(&bq); rel(&bo);
         return NULL;
     }
-    double e[6], J[6][MAXJ], A[6][6], y[6], *dq = (double *)bo.b.buf;
-    error_jac(c, (const double *)bq.b.buf, (const double *)bt.b.buf, e, J, 1);
-    for (int i = 0; i < 6; i++)
-        for (int j = 0; j <= i; j++) {
-            double s = 0.0;
-            for (int m = 0; m < n; m++) s += J[i][m] * c->winv[m] * J[j][m];
-            A[i][j] = A[j][i] = s + (i == j ? 1e-14 : 0.0);
-        }
-    if (!chol_solve(A, e, y, 6)) {
-        for (int m = 0; m < n; m++) {
-            double s = 0.0;
-            for (int i = 0; i < 6; i++) s += J[i][m] * y[i];
-            dq[m] = c->winv[m] * s;
-        }
-        r = 0;
-    }
+    r = least_step(c, (const double *)bt.b.buf, (const double *)bq.b.buf, (double *)bo.b.buf);
     rel(&bt); rel(&bq); rel(&bo);
     return PyLong_FromLong(r);
 }
@@ -920,40 +979,151 @@ static PyObject *chain_null(ChainObject *self, PyObject *args) {
     bo.ok = 0;
     if (n != 7) { PyErr_SetString(PyExc_ValueError, "null() is for 7 joints"); return NULL; }
     if (get(Q, &bq, n, 0) || get(O, &bo, n, 1)) { rel(&bq); rel(&bo); return NULL; }
-    double R[9], p[3], z[MAXJ][3], o[MAXJ][3], M[6][7], *x = (double *)bo.b.buf;
-    fk(c, (const double *)bq.b.buf, R, p, z, o);
-    for (int i = 0; i < 7; i++) {
-        const double *w = z[i];
-        if (c->prismatic[i]) {
-            M[0][i] = w[0]; M[1][i] = w[1]; M[2][i] = w[2]; M[3][i] = M[4][i] = M[5][i] = 0.0;
-        } else {
-            double rx = p[0] - o[i][0], ry = p[1] - o[i][1], rz = p[2] - o[i][2];
-            M[0][i] = w[1] * rz - w[2] * ry; M[1][i] = w[2] * rx - w[0] * rz;
-            M[2][i] = w[0] * ry - w[1] * rx;
-            M[3][i] = w[0]; M[4][i] = w[1]; M[5][i] = w[2];
-        }
-    }
-    for (int i = 0; i < 6; i++) M[i][6] = -M[i][6];     /* the right-hand side */
-    for (int k = 0; k < 6; k++) {
-        int piv = k;
-        for (int i = k + 1; i < 6; i++) if (fabs(M[i][k]) > fabs(M[piv][k])) piv = i;
-        if (!(fabs(M[piv][k]) > 1e-300)) goto done;
-        if (piv != k) for (int j = 0; j < 7; j++) { double t = M[k][j]; M[k][j] = M[piv][j]; M[piv][j] = t; }
-        for (int i = k + 1; i < 6; i++) {
-            double f = M[i][k] / M[k][k];
-            for (int j = k; j < 7; j++) M[i][j] -= f * M[k][j];
-        }
-    }
-    for (int i = 5; i >= 0; i--) {
-        double s = M[i][6];
-        for (int j = i + 1; j < 6; j++) s -= M[i][j] * x[j];
-        x[i] = s / M[i][i];
-    }
-    x[6] = 1.0;
-    r = 0;
-done:
+    r = null7(c, (const double *)bq.b.buf, (double *)bo.b.buf);
     rel(&bq); rel(&bo);
     return PyLong_FromLong(r);
+}
+
+/* --- The FR3's solution nearest the seed by its closed form ----------------------------
+ * ik_fast.py's FrankaIK._closed, _along, _pick and _predict, transcribed: the same
+ * floating-point operations in the same order (Python's floats are IEEE doubles; built
+ * with -ffp-contract=off), so that it gives the same bits as the Python; min(max(x, lo), hi)
+ * as Python's (lo > x ? lo : x, then hi < that ? hi : that). */
+#define FR3_STEP7 1e-4
+#define FR3_ENOUGH 1e-2
+
+static double clamp_py(double x, double lo, double hi) {
+    double m = lo > x ? lo : x;
+    return hi < m ? hi : m;
+}
+
+/* fr3_ik._into with a flag: 0 where it gives None. */
+static int into_py(double x, double lo, double hi, double *out) {
+    double tau = 2 * M_PI;
+    if (x < lo) { x += tau; *out = x; return x <= hi; }
+    if (x > hi) { x -= tau; *out = x; return x >= lo; }
+    *out = x;
+    return 1;
+}
+
+/* FrankaIK._along: from the solution q (in place) along the self-motion to the one nearest s. */
+static void fr3_along(const Chain *c, const double *r, const double *p, double *q,
+                      const double *s, const double *lo, const double *hi, const double *w2,
+                      double enough) {
+    int have_last = 0;
+    double last0 = 0.0, last1 = 0.0, n[7], q2[7];
+    for (int it = 0; it < 8; it++) {
+        if (null7(c, q, n)) break;
+        double num = 0.0, den = 0.0;
+        for (int i = 0; i < 7; i++) {
+            num += w2[i] * (q[i] - s[i]) * n[i];
+            den += w2[i] * n[i] * n[i];
+        }
+        double step = -num / den;
+        if (have_last && num != last1) {
+            double secant = -num * (q[6] - last0) / (num - last1);
+            double ratio = secant / step;
+            if (0.0 < ratio && ratio < 4.0) step = secant;
+        }
+        last0 = q[6]; last1 = num; have_last = 1;
+        if (fabs(step) < FR3_STEP7) break;
+        int found = 0;
+        for (int j = 0; j < 3; j++) {
+            double q7 = clamp_py(q[6] + step, lo[6], hi[6]);
+            if (fr3_nearest(r, p, q7, lo, hi, q, w2, q2)) { found = 1; break; }
+            step *= 0.5;
+        }
+        if (!found) break;
+        if (fabs(q2[6] - q[6]) < 1e-12) break;
+        memcpy(q, q2, 7 * sizeof(double));
+        if (fabs(step) < enough) break;
+    }
+}
+
+/* FrankaIK._closed: into out the solution nearest seed inside the limits (1), or 0.  Tt the
+ * target in the world, TB in the arm's base (4x4 row-major each); w2 the squared weights;
+ * grid the q7 of the grid over joint 7's range. */
+static int fr3_closed(const Chain *c, const double *Tt, const double *TB, const double *seed,
+                      const double *w2, const double *grid, int ngrid, double *out) {
+    const double r[9] = {TB[0], TB[1], TB[2], TB[4], TB[5], TB[6], TB[8], TB[9], TB[10]};
+    const double p[3] = {TB[3], TB[7], TB[11]};
+    const double *lo = c->lo, *hi = c->hi, *s = seed;
+    double dq[MAXJ], q[7], g7 = 0.0;
+    /* _predict */
+    int guess = least_step(c, Tt, seed, dq) == 0;
+    if (guess) {
+        g7 = clamp_py(seed[6] + dq[6], lo[6], hi[6]);
+        double d2 = 0.0;
+        for (int i = 0; i < 7; i++) d2 += dq[i] * dq[i] * w2[i];
+        double length = sqrt(d2);
+        if (fr3_nearest(r, p, g7, lo, hi, s, w2, q)) {
+            double d = 0.0;
+            for (int i = 0; i < 7; i++) {
+                double x = q[i] - s[i];
+                d += w2[i] * x * x;
+            }
+            volatile double two = 2.0;   /* Python's ** 2 is libm's pow: not folded to x * x */
+            if (d <= pow(2.0 * length + 0.05, two)) {
+                fr3_along(c, r, p, q, s, lo, hi, w2, FR3_ENOUGH);
+                memcpy(out, q, 7 * sizeof(double));
+                return 1;
+            }
+        }
+    }
+    /* the seed's branch without the limits (each angle within half a turn of the seed's) */
+    double lo_s[7], hi_s[7], sols[26][7];
+    for (int i = 0; i < 7; i++) { lo_s[i] = s[i] - M_PI; hi_s[i] = s[i] + M_PI; }
+    lo_s[6] = lo[6]; hi_s[6] = hi[6];
+    int k = fr3_solutions(r, p, s[6], lo_s, hi_s, sols);
+    if (guess) k += fr3_solutions(r, p, g7, lo_s, hi_s, sols + k);
+    int b = fr3_pick(sols, k, s, w2);
+    if (b >= 0) {
+        memcpy(q, sols[b], 7 * sizeof(double));
+        fr3_along(c, r, p, q, s, lo_s, hi_s, w2, 0.0);
+        int ok = 1;
+        double v[7];
+        for (int i = 0; i < 7; i++) ok &= into_py(q[i], lo[i], hi[i], &v[i]);
+        if (ok) { memcpy(out, v, 7 * sizeof(double)); return 1; }
+    }
+    /* inside the limits: the seed's q7 and the grid */
+    int m = 0;
+    if (fr3_nearest(r, p, s[6], lo, hi, s, w2, sols[m])) m++;
+    for (int g = 0; g < ngrid; g++)
+        if (fr3_nearest(r, p, grid[g], lo, hi, s, w2, sols[m])) m++;
+    b = fr3_pick(sols, m, s, w2);
+    if (b < 0) return 0;
+    memcpy(q, sols[b], 7 * sizeof(double));
+    fr3_along(c, r, p, q, s, lo, hi, w2, 0.0);
+    memcpy(out, q, 7 * sizeof(double));
+    return 1;
+}
+
+/* fr3_closed(target, TB, seed, w2, grid, out) -> whether out holds FrankaIK._closed's answer
+ * (7 joints; 25 at most in the grid). */
+static PyObject *chain_fr3_closed(ChainObject *self, PyObject *args) {
+    PyObject *T, *TBo, *S, *W, *G, *O;
+    if (!PyArg_ParseTuple(args, "OOOOOO", &T, &TBo, &S, &W, &G, &O)) return NULL;
+    const Chain *c = &self->c;
+    if (c->n != 7) { PyErr_SetString(PyExc_ValueError, "fr3_closed() is for 7 joints"); return NULL; }
+    Buf bt, btb, bs, bw, bg, bo;
+    btb.ok = bs.ok = bw.ok = bg.ok = bo.ok = 0;
+    int r = 0;
+    if (get(T, &bt, 16, 0) || get(TBo, &btb, 16, 0) || get(S, &bs, 7, 0) || get(W, &bw, 7, 0)
+        || get(G, &bg, -1, 0) || get(O, &bo, 7, 1)) {
+        rel(&bt); rel(&btb); rel(&bs); rel(&bw); rel(&bg); rel(&bo);
+        return NULL;
+    }
+    Py_ssize_t ng = bg.b.len / (Py_ssize_t)sizeof(double);
+    if (ng > 25) {
+        PyErr_SetString(PyExc_ValueError, "fr3_closed(): at most 25 grid points");
+        r = -1;
+    } else {
+        r = fr3_closed(c, (const double *)bt.b.buf, (const double *)btb.b.buf,
+                       (const double *)bs.b.buf, (const double *)bw.b.buf,
+                       (const double *)bg.b.buf, (int)ng, (double *)bo.b.buf);
+    }
+    rel(&bt); rel(&btb); rel(&bs); rel(&bw); rel(&bg); rel(&bo);
+    return r < 0 ? NULL : PyBool_FromLong(r);
 }
 
 /* verified(q, target, pos_tol, rot_tol): every joint within 1e-12 of its limits, the FK
@@ -1124,6 +1294,8 @@ static PyMethodDef chain_methods[] = {
      "touch_near(point, d, offset, q1, out) -> the error left at out"},
     {"restarts_near", (PyCFunction)chain_restarts_near, METH_VARARGS,
      "restarts_near(target, seed, table_q, table_pose, k, starts, out, best, pos_tol, rot_tol, far, rho2, beta) -> (k, least error)"},
+    {"fr3_closed", (PyCFunction)chain_fr3_closed, METH_VARARGS,
+     "fr3_closed(target, TB, seed, w2, grid, out) -> whether out holds FrankaIK._closed's answer"},
     {"null", (PyCFunction)chain_null, METH_VARARGS,
      "null(q, out) -> 0 (the self-motion's direction, n7 = 1, in out) or -1"},
     {"step", (PyCFunction)chain_step, METH_VARARGS,

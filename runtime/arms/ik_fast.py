@@ -446,6 +446,7 @@ class FrankaIK(FastIK):
         self._restarts_in_quick = False
         lo7, hi7 = self._lo_f[6], self._hi_f[6]
         self._grid = np.linspace(lo7, hi7, 25).tolist()
+        self._w2_a, self._grid_a = np.array(self._w2), np.array(self._grid)
 
     @staticmethod
     def _pick(sols, near, w2):
@@ -515,8 +516,12 @@ class FrankaIK(FastIK):
             dq = np.empty(self.n)
             if self._c.step(np.ascontiguousarray(target, float), seed, dq):
                 return None
+            w2, d = self._w2, dq.tolist()
+            length = 0.0
+            for i in range(7):   # (in order, as runtime/arms/_chainik.c sums it)
+                length += d[i] * d[i] * w2[i]
             return (min(max(float(seed[6]) + float(dq[6]), self._lo_f[6]), self._hi_f[6]),
-                    math.sqrt(float(np.dot(dq * dq, self.weights ** 2))))
+                    math.sqrt(length))
         model, data, frame = self.model, self.data, self.frame
         pin.framesForwardKinematics(model, data, seed)
         J = pin.computeFrameJacobian(model, data, seed, frame, _LOCAL)
@@ -532,7 +537,21 @@ class FrankaIK(FastIK):
                 math.sqrt(float(np.dot(dq * dq, self.weights ** 2))))
 
     def _closed(self, target: np.ndarray, seed: np.ndarray):
-        """The solution nearest ``seed`` inside the limits by the closed form, or None."""
+        """The solution nearest ``seed`` inside the limits by the closed form, or None: in
+        one compiled call (runtime/arms/_chainik.c's fr3_closed, :meth:`_closed_py`'s
+        floating-point operations in its order: the same bits) if the chain is compiled."""
+        c = self._c
+        if c is None:
+            return self._closed_py(target, seed)
+        TB = np.ascontiguousarray(self._X_BW @ target)
+        q = np.empty(7)
+        if c.fr3_closed(np.ascontiguousarray(target, float), TB,
+                        np.ascontiguousarray(seed, float), self._w2_a, self._grid_a, q):
+            return q
+        return None
+
+    def _closed_py(self, target: np.ndarray, seed: np.ndarray):
+        """:meth:`_closed` in Python (on the compiled closed form if there is one)."""
         solutions, nearest = _solutions, _nearest
         TB = self._X_BW @ target
         R, p = TB[:3, :3].tolist(), TB[:3, 3].tolist()
