@@ -173,3 +173,55 @@ def test_the_restarts_samples_are_inside_the_limits_and_their_poses_the_chains(f
         assert np.allclose(tp[i, 9:], M[:3, 3], atol=1e-15)
     T = np.ascontiguousarray(g.fk(tq[517]))
     assert np.array_equal(g._nearest_rows(T, tq[517])[0], tq[517])   # itself the nearest
+
+
+def _targets(fr3, seed: int, n: int):
+    """``n`` far and ``n`` near (target, seed) pairs, the targets the plant's FK (Drake's
+    poses: Fortran order), the far seeds anywhere inside the limits, the near ones within
+    about 0.1 rad of the target's joints."""
+    lo, hi = fr3.joint_limits
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(2 * n):
+        q = rng.uniform(lo, hi)
+        s = rng.uniform(lo, hi) if i % 2 else np.clip(q + rng.normal(0, 0.1, 7), lo, hi)
+        out.append((fr3.arm_pose(q), s))
+    return out
+
+
+def test_the_compiled_closed_form_solve_gives_the_pythons_bits(fr3):
+    """FrankaIK._closed in C (fr3_closed) and in Python (_closed_py, the reference): the very
+    same joints (np.array_equal, not to rounding) for 2,000 far and 2,000 near seeds, and so
+    the same answers of whole solves."""
+    kin = fr3._kin
+    cases = _targets(fr3, 30, 2000)
+    found = 0
+    for T, s in cases:
+        a, b = kin._closed(T, s), kin._closed_py(T, s)
+        assert (a is None) == (b is None)
+        if a is not None:
+            found += 1
+            assert np.array_equal(a, b), (T.tolist(), s.tolist())
+    assert found >= 0.99 * len(cases)
+    got = [fr3.solve_ik(T, s) for T, s in cases]
+    kin._closed = kin._closed_py          # the whole solve on the Python closed form
+    try:
+        for q, (T, s) in zip(got, cases):
+            assert np.array_equal(q, fr3.solve_ik(T, s))
+    finally:
+        del kin._closed
+    assert all(kin.verified(q, T) for q, (T, _) in zip(got, cases))
+
+
+def test_without_the_extension_the_closed_form_is_the_python(fr3):
+    """A build without the extension: _closed is _closed_py on numpy and pinocchio (its
+    Jacobians, not the compiled ones), which answers far seeds inside the limits."""
+    kin = fr3._kin
+    c = kin._c
+    try:
+        kin._c = None
+        for T, s in _targets(fr3, 31, 25):
+            q = kin._closed(T, s)
+            assert q is not None and kin.verified(q, T)
+    finally:
+        kin._c = c
