@@ -121,3 +121,39 @@ def test_touch_min_is_the_first_programs_minimum(fr3):
         assert np.linalg.norm(T2[:3, 3] + T2[:3, :3] @ tip - point) < 1e-9
         assert abs(float((T2[:3, :3] @ u) @ d) - 1.0) < 1e-12
     assert checked == 8
+
+
+def test_touch_mins_steps_in_two_goes_are_its_steps_in_one(fr3):
+    """shaft_blocked looks at the shaft after FIRST of touch_min's STEPS steps, then takes the
+    rest from there: the Newton steps depend on the joints alone, so the two goes end where the
+    STEPS steps in one go end, to the bit, unsettled or settled, and the verdicts are the
+    one-go verdicts."""
+    import pointing.runtime.arms.touch_any as ta
+
+    arm, c = fr3, fr3._ik.chain
+    rng = np.random.default_rng(11)
+    pull = 2.0 * SEED_WEIGHT * arm._ik.weights ** 2
+    dirs = list(arm._touch_directions())[:9]
+    points = touch_points(arm, rng, 6)
+    unsettled = 0
+    for point in points:
+        seed = arm.home_q + rng.normal(0.0, 0.2, 7)
+        for d in dirs:
+            one, first, rest = np.empty(7), np.empty(7), np.empty(7)
+            steps, _ = c.touch_min(point, d, arm._tip_offset, pull, seed, seed, one, ta.STEPS)
+            unsettled += steps < 0
+            c.touch_min(point, d, arm._tip_offset, pull, seed, seed, first, ta.FIRST)
+            c.touch_min(point, d, arm._tip_offset, pull, seed, first, rest, ta.STEPS - ta.FIRST)
+            assert one.tobytes() == rest.tobytes(), (point, d)
+    assert unsettled >= 1          # (some go all the way: the second go is not empty)
+    arm.set_q(arm.home_q)
+    saved = ta.FIRST
+    try:
+        verdicts = []
+        for first in (saved, ta.STEPS):      # STEPS: the shaft looked at after all of them
+            ta.FIRST = first
+            verdicts.append([shaft_blocked(arm, p, d, arm._tip_offset)
+                             for p in points[:12] for d in dirs])
+    finally:
+        ta.FIRST = saved
+    assert verdicts[0] == verdicts[1] and sum(verdicts[0]) >= 3
