@@ -22,6 +22,7 @@ def fr3():
 def test_the_extension_is_built_and_used(fr3):
     # (pip install builds it; CI's machine has a compiler, so its absence is a failure)
     assert fr3._kin._c is not None
+    assert fr3._kin._fr3_closed is not None           # the FR3's closed-form solve too
 
 
 def test_fk_is_pinocchios(fr3):
@@ -219,9 +220,9 @@ def test_without_the_extension_the_closed_form_is_the_python(fr3):
     kin = fr3._kin
     c = kin._c
     try:
-        kin._c = None
+        kin._c = kin._fr3_closed = None
         for T, s in _targets(fr3, 31, 25):
             q = kin._closed(T, s)
             assert q is not None and kin.verified(q, T)
     finally:
-        kin._c = c
+        kin._c, kin._fr3_closed = c, c.fr3_closed

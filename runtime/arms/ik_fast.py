@@ -447,6 +447,8 @@ class FrankaIK(FastIK):
         lo7, hi7 = self._lo_f[6], self._hi_f[6]
         self._grid = np.linspace(lo7, hi7, 25).tolist()
         self._w2_a, self._grid_a = np.array(self._w2), np.array(self._grid)
+        # (an extension built from an older _chainik.c has no fr3_closed: the Python then)
+        self._fr3_closed = getattr(self._c, "fr3_closed", None)
 
     @staticmethod
     def _pick(sols, near, w2):
@@ -540,13 +542,13 @@ class FrankaIK(FastIK):
         """The solution nearest ``seed`` inside the limits by the closed form, or None: in
         one compiled call (runtime/arms/_chainik.c's fr3_closed, :meth:`_closed_py`'s
         floating-point operations in its order: the same bits) if the chain is compiled."""
-        c = self._c
-        if c is None:
+        closed = self._fr3_closed
+        if closed is None:
             return self._closed_py(target, seed)
         TB = np.ascontiguousarray(self._X_BW @ target)
         q = np.empty(7)
-        if c.fr3_closed(np.ascontiguousarray(target, float), TB,
-                        np.ascontiguousarray(seed, float), self._w2_a, self._grid_a, q):
+        if closed(np.ascontiguousarray(target, float), TB, np.ascontiguousarray(seed, float),
+                  self._w2_a, self._grid_a, q):
             return q
         return None
 
