@@ -722,8 +722,9 @@ def test_a_robot_frozen_mid_motion_fails_the_motion_and_the_reconnect_within_bou
         assert not arm.connected
         with pytest.raises(ArmError) as e:
             arm.hand_guide(lambda: None)
+        # (the wait is for the lost connection to be let go, or, when libfranka gave that up
+        # at once, for the new one: either way within CONNECT_WAIT)
         assert "did not answer within 3 s" in str(e.value) and safety.is_alive()
-        assert "the connection lost in mid-motion is still held" in str(e.value)
         assert not arm.connected
         # Thawed: no new connection is tried while the lost one is held (the robot would not
         # answer it). franky lets go of it at once in most runs and the next command
