@@ -154,7 +154,8 @@ class FrankaArm(Manipulator):
         self.realtime = (not loop) if realtime is None else bool(realtime)
         self.speed = 0.1
         self._robot = None
-        self._letting_go: threading.Thread | None = None   # the lost link's, while it lasts
+        # threads that may still hold a connection to the robot (see _wait_held)
+        self._holding: list[threading.Thread] = []
         self._lost: str | None = None   # why the link is down, while it is
         self._stop_requested = threading.Event()
         self._moving = False
@@ -167,7 +168,7 @@ class FrankaArm(Manipulator):
     def _connect(self) -> None:
         f = self._franky
         config = f.RealtimeConfig.Enforce if self.realtime else f.RealtimeConfig.Ignore
-        self._wait_let_go()
+        self._wait_held()
         try:
             self._robot = self._within(CONNECT_WAIT, "connect",
                                        lambda: f.Robot(self.address, realtime_config=config))
@@ -188,29 +189,35 @@ class FrankaArm(Manipulator):
                            "the address right?", "connection") from None
         self._lost = None
 
-    def _wait_let_go(self) -> None:
-        """Before a new connection: the old one let go of (:func:`_let_go`: a lost motion's stop
-        still waiting for the robot to answer holds its connection, and the robot takes one
-        client at a time; a new one made meanwhile was never answered), waited for at most
-        CONNECT_WAIT s, Ctrl-C ending the wait."""
-        old = self._letting_go
-        if old is None:
+    def _wait_held(self) -> None:
+        """Before a new connection: what may still hold the robot let go of, waited for at most
+        CONNECT_WAIT s in all, Ctrl-C ending the wait.  The robot takes one client at a time,
+        so a new connection made meanwhile is not answered: a lost motion's connection whose
+        stop is still unanswered (:func:`_let_go`), or a connection attempt given up on that
+        may still connect (and then closes at once, :meth:`_within`)."""
+        held = [t for t in self._holding if t.is_alive()]
+        self._holding = held
+        if not held:
             return
         end = time.monotonic() + CONNECT_WAIT
         try:
-            while old.is_alive() and time.monotonic() < end:
-                old.join(POLL)
+            for t in held:
+                while t.is_alive() and time.monotonic() < end:
+                    t.join(POLL)
         except KeyboardInterrupt:
             raise ArmError(f"Ctrl-C: stopped connecting to the FR3 at {self.address}; the next "
                            "command tries again", "connection") from None
-        if old.is_alive():
-            raise ArmError(f"cannot connect to the FR3 at {self.address}: the FR3 at "
-                           f"{self.address} did not answer within {CONNECT_WAIT:g} s, and the "
-                           "connection lost in mid-motion is still held (its stop unanswered, "
-                           "or franky not letting go of it), while the robot takes one client "
-                           "at a time; the next command tries again; if this goes on, save, "
-                           "end the session and start it again", "connection")
-        self._letting_go = None
+        held = self._holding = [t for t in held if t.is_alive()]
+        if not held:
+            return
+        why = (", and the connection lost in mid-motion is still held (its stop unanswered, or "
+               "franky not letting go of it), while the robot takes one client at a time; the "
+               "next command tries again; if this goes on, save, end the session and start it "
+               "again" if any(t.name == LET_GO for t in held) else
+               " (a robot that stopped answering: is its controller running, and nothing else "
+               "connected to it?)")
+        raise ArmError(f"cannot connect to the FR3 at {self.address}: the FR3 at {self.address} "
+                       f"did not answer within {CONNECT_WAIT:g} s{why}", "connection")
 
     def _within(self, seconds: float, what: str, call):
         """``call()`` (a franky call that may block for good on a robot that stops answering)
@@ -247,15 +254,21 @@ class FrankaArm(Manipulator):
                 if not done.is_set():
                     box["abandoned"] = True
         if not done.is_set():
+            if what == "connect":
+                self._hold(t)            # it may still connect, and hold the robot till it closes
             raise TimeoutError(f"the FR3 at {self.address} did not answer within {seconds:g} s")
         if "error" in box:
             raise box["error"]
         return box["value"]
 
+    def _hold(self, thread: threading.Thread | None) -> None:
+        if thread is not None:
+            self._holding.append(thread)
+
     def _lose(self, e: BaseException) -> ArmError:
         """Mark the link as down; the ArmError to raise."""
         self._lost = _text(e)
-        self._letting_go = _let_go(self._robot, stop=self._moving) or self._letting_go
+        self._hold(_let_go(self._robot, stop=self._moving))
         self._robot = None
         return ArmError(f"lost the connection to the FR3 at {self.address} ({self._lost}); ARM "
                         f"shows where the robot was last seen (flange at "
@@ -653,7 +666,7 @@ class FrankaArm(Manipulator):
 
     def close(self) -> None:
         """Disconnect (the robot stays where it is, holding its position)."""
-        self._letting_go = _let_go(self._robot, stop=self._moving) or self._letting_go
+        self._hold(_let_go(self._robot, stop=self._moving))
         self._robot = None
         self._lost = "closed"
 
@@ -663,6 +676,9 @@ def _quietly(call) -> None:
         call()
     except Exception:
         pass
+
+
+LET_GO = "ptr-franka-let-go"
 
 
 def _let_go(robot, stop: bool = False) -> threading.Thread | None:
@@ -680,7 +696,7 @@ def _let_go(robot, stop: bool = False) -> threading.Thread | None:
         r = box.pop()
         _quietly(r.stop)
         del r
-    t = threading.Thread(target=run, name="ptr-franka-let-go", daemon=True)
+    t = threading.Thread(target=run, name=LET_GO, daemon=True)
     t.start()
     return t
 
