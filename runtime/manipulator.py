@@ -122,9 +122,11 @@ class ManipulatorStatements:
                                                                 direction=d))
                 else:
                     q = self.arm_call(lambda: self.arm.touch_q(point, self.noise_m, self.rng))
+                # (touch_q's joints are clear of everything: not checked for collisions twice)
+                moves = getattr(self.arm, "person_moves_to_touched", self.arm.person_moves_to)
             else:
-                q = action.q
-            self.arm_call(lambda: self.arm.person_moves_to(q))
+                q, moves = action.q, self.arm.person_moves_to
+            self.arm_call(lambda: moves(q))
         except PtrError as e:
             self.dropped.append(action)
             raise PtrRuntimeError(f"{e.message}; {self.action_text(action, 10)} (queued at line "

@@ -52,6 +52,14 @@ class Person:
         self._set(q)
         return q.copy()
 
+    def person_moves_to_touched(self, q) -> np.ndarray:
+        """:meth:`person_moves_to` with the joints :meth:`touch_q` has just returned, nothing
+        changed since (the manipulator's ``free``): touch_q found them clear of everything,
+        so only the limits are checked again, not the collisions."""
+        q = self.check_limits(q)
+        self._set(q)
+        return q.copy()
+
     def touch_q(self, point_world, noise_sigma: float = 0.0, rng=None,
                 direction: Sequence[float] | None = None) -> np.ndarray:
         """Joints at which the *physical* tip touches `point_world` (plus isotropic Gaussian
