@@ -632,8 +632,9 @@ def test_a_frozen_robot_fails_the_statement_and_the_reconnect_within_bounds(mode
     """franky-sim stopped (SIGSTOP) as the motion starts: its sockets stay open and nothing
     answers. The motion fails as a lost connection, the reconnect the next command tries gives
     up after CONNECT_WAIT (it waited for good before), and Ctrl-C ends that wait at once. Once
-    the robot answers again the next command reconnects: the connection the abandoned attempt
-    made late is closed, not left holding the robot (one client at a time)."""
+    the robot answers again the next command reconnects (unless franky keeps the connection of
+    a motion the freeze caught under way): the connection the abandoned attempt made late is
+    closed, not left holding the robot (one client at a time)."""
     import _thread
 
     from pointing.runtime.arms import franka
@@ -648,7 +649,8 @@ def test_a_frozen_robot_fails_the_statement_and_the_reconnect_within_bounds(mode
             return True
         with pytest.raises(ArmError) as e:
             arm.move_to_pose(target, confirm=freeze)
-        assert e.value.kind == "connection" and "lost the connection" in str(e.value)
+        lost = str(e.value)
+        assert e.value.kind == "connection" and "lost the connection" in lost
         # without a bound the waits below last for good: the robot answers again after 60 s
         safety = threading.Timer(60.0, sim.thaw)
         safety.start()
@@ -670,9 +672,17 @@ def test_a_frozen_robot_fails_the_statement_and_the_reconnect_within_bounds(mode
         assert not arm.connected and safety.is_alive()
         safety.cancel()
         sim.thaw()
-        time.sleep(1.0)      # the abandoned attempts connect, and let go at once
-        q = arm.hand_guide(lambda: None)
-        assert arm.connected and np.max(np.abs(q - sim.q)) < TRACK
+        # Once it answers again, the next command reconnects: it waits for the attempts given
+        # up on and for the lost motion's connection to be let go (at most CONNECT_WAIT). When
+        # the freeze caught the motion under way (it was then given up MOTION_MARGIN past its
+        # plan), franky may never let go of that connection, as in the test below: the
+        # command then fails as a lost connection, and only a new session reconnects.
+        try:
+            q = arm.hand_guide(lambda: None)
+        except ArmError as e2:
+            assert "the motion had not finished" in lost and e2.kind == "connection", str(e2)
+        else:
+            assert arm.connected and np.max(np.abs(q - sim.q)) < TRACK
     finally:
         safety.cancel()
         sim.thaw()
