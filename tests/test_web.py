@@ -18,7 +18,7 @@ import pytest
 
 pytest.importorskip("aiohttp")   # in the test extra; ptr serve says how to install it
 
-from web_support import Served, ws_session  # noqa: E402
+from web_support import Served, receiver, ws_session  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -81,11 +81,7 @@ def test_one_operator_others_watch_and_take_control_when_it_is_released(served):
         async with aiohttp.ClientSession() as http:
             async with http.ws_connect(f"{served.base}/ws?token={served.token}",
                                        headers={"Origin": served.base}) as ws_b:
-                async def recv_b(kind):
-                    while True:
-                        msg = json.loads((await asyncio.wait_for(ws_b.receive(), 60)).data)
-                        if msg["type"] == kind:
-                            return msg
+                recv_b = receiver(ws_b, 60)
                 hello_b = await recv_b("hello")
                 assert not hello_b["control"] and hello_b["roles"]["operator"] == hello_a["you"]
                 await ws_b.send_json({"type": "run", "text": "new watched"})
@@ -437,11 +433,7 @@ def test_a_watcher_sees_the_quit_question_and_cannot_answer_it(tmp_path):
             async with aiohttp.ClientSession() as http:
                 async with http.ws_connect(f"{s.base}/ws?token={s.token}",
                                            headers={"Origin": s.base}) as ws_b:
-                    async def recv_b(kind):
-                        while True:
-                            msg = json.loads((await asyncio.wait_for(ws_b.receive(), 60)).data)
-                            if msg["type"] == kind:
-                                return msg
+                    recv_b = receiver(ws_b, 60)
                     assert not (await recv_b("hello"))["control"]
                     await ws_a.send_json({"type": "run", "text": "new plate"})
                     await ws_a.send_json({"type": "run", "text": "quit"})

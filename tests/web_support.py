@@ -153,13 +153,23 @@ def ws_session(served: Served, steps, *, origin: str | None = "same", key: str |
         url = f"{served.base}/ws?token={served.token}" + (f"&key={key}" if key else "")
         async with aiohttp.ClientSession() as http:
             async with http.ws_connect(url, headers=headers) as ws:
-                async def receive(kind, timeout=120):
-                    while True:
-                        m = await asyncio.wait_for(ws.receive(), timeout)
-                        if m.type != aiohttp.WSMsgType.TEXT:
-                            raise AssertionError(f"the websocket closed waiting for {kind}")
-                        msg = json.loads(m.data)
-                        if msg["type"] == kind:
-                            return msg
-                return await steps(ws, receive)
+                return await steps(ws, receiver(ws))
     return asyncio.run(main())
+
+
+def receiver(ws, timeout: float = 120):
+    """``receive(kind)`` for the websocket ``ws``: the next message of that type (an
+    AssertionError if the socket closes first, TimeoutError after ``timeout`` s)."""
+    import asyncio
+
+    import aiohttp
+
+    async def receive(kind, timeout=timeout):
+        while True:
+            m = await asyncio.wait_for(ws.receive(), timeout)
+            if m.type != aiohttp.WSMsgType.TEXT:
+                raise AssertionError(f"the websocket closed waiting for {kind}")
+            msg = json.loads(m.data)
+            if msg["type"] == kind:
+                return msg
+    return receive
