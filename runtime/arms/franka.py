@@ -168,13 +168,16 @@ class FrankaArm(Manipulator):
     def _connect(self) -> None:
         f = self._franky
         config = f.RealtimeConfig.Enforce if self.realtime else f.RealtimeConfig.Ignore
-        self._wait_held()
         try:
+            self._wait_held()
             self._robot = self._within(CONNECT_WAIT, "connect",
                                        lambda: f.Robot(self.address, realtime_config=config))
         except KeyboardInterrupt:
             raise ArmError(f"Ctrl-C: stopped connecting to the FR3 at {self.address}; the next "
                            "command tries again", "connection") from None
+        except _Held as e:
+            raise ArmError(f"cannot connect to the FR3 at {self.address}: {e}",
+                           "connection") from None
         except TimeoutError as e:
             raise ArmError(f"cannot connect to the FR3 at {self.address}: {e} (a robot that "
                            "stopped answering: is its controller running, and nothing else "
@@ -191,33 +194,26 @@ class FrankaArm(Manipulator):
 
     def _wait_held(self) -> None:
         """Before a new connection: what may still hold the robot let go of, waited for at most
-        CONNECT_WAIT s in all, Ctrl-C ending the wait.  The robot takes one client at a time,
-        so a new connection made meanwhile is not answered: a lost motion's connection whose
-        stop is still unanswered (:func:`_let_go`), or a connection attempt given up on that
-        may still connect (and then closes at once, :meth:`_within`)."""
+        CONNECT_WAIT s in all (KeyboardInterrupt on Ctrl-C).  The robot takes one client at a
+        time, so a new connection made meanwhile is not answered: a lost motion's connection
+        whose stop is still unanswered (:func:`_let_go`; :class:`_Held` if it still is), or a
+        connection attempt given up on that may still connect (and then closes at once,
+        :meth:`_within`; TimeoutError if it has not ended)."""
         held = [t for t in self._holding if t.is_alive()]
-        self._holding = held
-        if not held:
-            return
         end = time.monotonic() + CONNECT_WAIT
-        try:
-            for t in held:
-                while t.is_alive() and time.monotonic() < end:
-                    t.join(POLL)
-        except KeyboardInterrupt:
-            raise ArmError(f"Ctrl-C: stopped connecting to the FR3 at {self.address}; the next "
-                           "command tries again", "connection") from None
+        for t in held:
+            while t.is_alive() and time.monotonic() < end:
+                t.join(POLL)
         held = self._holding = [t for t in held if t.is_alive()]
         if not held:
             return
-        why = (", and the connection lost in mid-motion is still held (its stop unanswered, or "
-               "franky not letting go of it), while the robot takes one client at a time; the "
-               "next command tries again; if this goes on, save, end the session and start it "
-               "again" if any(t.name == LET_GO for t in held) else
-               " (a robot that stopped answering: is its controller running, and nothing else "
-               "connected to it?)")
-        raise ArmError(f"cannot connect to the FR3 at {self.address}: the FR3 at {self.address} "
-                       f"did not answer within {CONNECT_WAIT:g} s{why}", "connection")
+        answer = f"the FR3 at {self.address} did not answer within {CONNECT_WAIT:g} s"
+        if any(t.name == LET_GO for t in held):
+            raise _Held(f"{answer}, and the connection lost in mid-motion is still held (its "
+                        "stop unanswered, or franky not letting go of it), while the robot "
+                        "takes one client at a time; the next command tries again; if this "
+                        "goes on, save, end the session and start it again")
+        raise TimeoutError(answer)
 
     def _within(self, seconds: float, what: str, call):
         """``call()`` (a franky call that may block for good on a robot that stops answering)
@@ -679,6 +675,10 @@ def _quietly(call) -> None:
 
 
 LET_GO = "ptr-franka-let-go"
+
+
+class _Held(TimeoutError):
+    """A lost motion's connection still holds the robot (:meth:`FrankaArm._wait_held`)."""
 
 
 def _let_go(robot, stop: bool = False) -> threading.Thread | None:
