@@ -153,10 +153,9 @@ class SimCarrier:
         if held is None or model == held.model:
             return
         arm = self.arm
-        taught = getattr(arm, "_taught", {})
         self._exclude(lambda r: held.ids[r],
-                      lambda r: [g for root, g in getattr(arm, "_taught_ids", ())
-                                 if root is r and taught[g].lower() == model])
+                      lambda r: [g for root, g in arm._taught_ids
+                                 if root is r and arm._taught[g].lower() == model])
         if self.has(model):
             other = self._part(model)
             self._exclude(lambda r: held.ids[r], lambda r: other.ids[r])
