@@ -67,6 +67,12 @@ class DrakeIK:
         #: The arm's compiled chain (runtime/arms/_chainik.c), if it has one: the person's
         #: touches ask it where the pointer's shaft goes (runtime/arms/touch_any.py).
         self.chain = None
+        # Derived once from the weights and limits (which never change): the polish's inverse
+        # weights and its regularisation, the pull to the seed, the limits with each slack.
+        self._winv, self._tiny = 1.0 / self.weights ** 2, 1e-14 * np.eye(6)
+        self._pull_w = 2.0 * SEED_WEIGHT * np.diag(self.weights ** 2)
+        self._bounds: dict = {}
+        self._touch_prog = None     # made at the first touch: [ik, prog, q, its costs]
 
     # --- the plant's kinematics -----------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -80,12 +86,9 @@ class DrakeIK:
             self._ctx, self._JW.kQDot, self.frame, np.zeros(3), self.world, self.world)
 
     def inside(self, q: np.ndarray, slack: float = 1e-10) -> bool:
-        bounds = self.__dict__.get("_bounds")
-        if bounds is None:
-            bounds = self._bounds = {}
-        lu = bounds.get(slack)
+        lu = self._bounds.get(slack)
         if lu is None:      # (the limits with the slack, computed once: the same bits)
-            lu = bounds[slack] = (self.lower - slack, self.upper + slack)
+            lu = self._bounds[slack] = (self.lower - slack, self.upper + slack)
         return bool((q >= lu[0]).all() and (q <= lu[1]).all())
 
     def errors(self, q: np.ndarray, target: np.ndarray) -> tuple[float, float]:
@@ -101,10 +104,7 @@ class DrakeIK:
     def polish(self, q: np.ndarray, target: np.ndarray, limits: bool = True) -> np.ndarray | None:
         """Newton steps (weighted minimum norm) to the exact pose; None if they do not get
         there inside the limits."""
-        kept = self.__dict__.get("_newton")
-        if kept is None:
-            kept = self._newton = (1.0 / self.weights ** 2, 1e-14 * np.eye(6))
-        winv, tiny = kept
+        winv, tiny = self._winv, self._tiny
         plant, ctx, frame, world, kq = self.plant, self._ctx, self.frame, self.world, self._JW.kQDot
         zero = np.zeros(3)
         for _ in range(12):
@@ -138,8 +138,7 @@ class DrakeIK:
         add_task(ik)
         prog = ik.get_mutable_prog()
         if seed is not None:
-            prog.AddQuadraticErrorCost(2.0 * SEED_WEIGHT * np.diag(self.weights ** 2), seed,
-                                       ik.q())
+            prog.AddQuadraticErrorCost(self._pull_w, seed, ik.q())
         prog.SetInitialGuess(ik.q(), start)
         result = self._solver.Solve(prog, start, self._options)
         q = np.asarray(result.GetSolution(ik.q()), float)
@@ -189,7 +188,7 @@ class DrakeIK:
         # One program for every touch: this touch's costs replace the last one's, and the
         # second optimisation takes the pull to the seed out (the next start puts it back):
         # the same programs, cost for cost in the same order, as building each anew.
-        made = self.__dict__.get("_touch_prog")
+        made = self._touch_prog
         if made is None:
             ik = self._IK(self.plant, with_joint_limits=True)
             made = self._touch_prog = [ik, ik.get_mutable_prog(), ik.q(), ()]
@@ -199,10 +198,7 @@ class DrakeIK:
         made[3] = ()
         costs = (ik.AddPositionCost(self.world, point, self.frame, offset, np.eye(3)),
                  ik.AddAngleBetweenVectorsCost(self.world, direction, self.frame, u, 1.0))
-        W = self.__dict__.get("_pull_w")
-        if W is None:
-            W = self._pull_w = 2.0 * SEED_WEIGHT * np.diag(self.weights ** 2)
-        pull = prog.AddQuadraticErrorCost(W, seed, qv)
+        pull = prog.AddQuadraticErrorCost(self._pull_w, seed, qv)
         made[3] = costs + (pull,)
 
         def solve(start):   # (the start given to Solve is its initial guess: prog's is unused)
